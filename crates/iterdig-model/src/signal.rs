@@ -1,0 +1,1 @@
+//! Offline signal processing (placeholder, being written).
