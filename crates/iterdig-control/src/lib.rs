@@ -1,1 +1,37 @@
-//! (being written)
+//! # iterdig-control
+//!
+//! Control laws for the hydraulic excavator arm of Maeda & Rye (2012), written against
+//! measured joint angles and the inverse-model trait [`iterdig_model::InverseModel`]
+//! only — no dependency on the simulator, so they can drive a real arm.
+//!
+//! * [`feedback`]: bounded PD feedback C with a filtered encoder-difference velocity.
+//! * [`CtController`] (`ct`): u = F·r + C(e).
+//! * [`IlcController`] (`ilc`): PD-type ILC (§IV-C, law (5)).
+//! * [`DlcController`] (`dlc`): disturbance learning control (8), (11).
+//! * [`VsoController`] (`vso`): variable-structure observer (13)–(16), Fig. 6.
+//! * [`lifted`]: lifted-system ILC theory, convergence checks for (7), (9), (10).
+//!
+//! Conventions: SI units (rad, rad/s); valve commands normalised and clamped to
+//! [-1, 1] before they are sent; per-joint vectors (boom, stick, bucket); the tick
+//! period is the reference's `dt`; passes are numbered from 1. See `docs/control.md`.
+
+// Per-joint numeric loops index several arrays at once.
+#![allow(clippy::needless_range_loop)]
+
+pub mod controller;
+pub mod ct;
+pub mod dlc;
+pub mod error;
+pub mod feedback;
+pub mod ilc;
+pub mod lifted;
+pub mod vso;
+
+pub use controller::{free_motion_commands, Controller, ControllerKind, PassRecord};
+pub use ct::CtController;
+pub use dlc::{estimate_disturbance, recorded_motion, DlcController, DlcSettings};
+pub use error::ControlError;
+pub use feedback::{clamp_command, FeedbackSettings, PdFeedback};
+pub use ilc::{pd_learning_increment, IlcController, IlcSettings};
+pub use lifted::{check_convergence, toeplitz_lower, ConvergenceReport};
+pub use vso::{VsObserver, VsoController, VsoJointSettings, VsoSettings};

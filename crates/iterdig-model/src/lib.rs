@@ -9,8 +9,15 @@
 //! Nothing here integrates time: the simulator lives in `iterdig-sim` and the control
 //! laws in `iterdig-control`, which both depend on this crate only.
 
+pub mod actuator;
+pub mod dynamics;
+pub mod kinematics;
+pub mod machine;
+pub mod params;
+pub mod path;
 pub mod rng;
 pub mod signal;
 pub mod trajectory;
 
+pub use machine::MachineModel;
 pub use trajectory::{InverseModel, Joint3, JointTrajectory, JOINT_NAMES};

@@ -1,0 +1,56 @@
+//! `ct`: computed feedforward plus bounded feedback, u = F·r + C(e). No learning.
+
+use crate::controller::{Controller, Core, PassRecord};
+use crate::feedback::{clamp_command, FeedbackSettings};
+use crate::ControlError;
+use iterdig_model::{InverseModel, Joint3, JointTrajectory};
+
+/// Computed-torque-style controller: u = clamp(F·r + C(e)). The benchmark of Fig. 1.
+#[derive(Clone, Debug)]
+pub struct CtController {
+    core: Core,
+}
+
+impl CtController {
+    /// Name returned by [`Controller::name`].
+    pub const NAME: &'static str = "ct";
+
+    /// Build from the reference and the inverse model (u_F = F·r computed here).
+    pub fn new(
+        r: &JointTrajectory,
+        model: &dyn InverseModel,
+        feedback: &FeedbackSettings,
+    ) -> Result<Self, ControlError> {
+        Self::with_feedforward(r, model.valve_commands_along(r), feedback)
+    }
+
+    /// Build from the reference and a precomputed u_F = F·r.
+    pub fn with_feedforward(
+        r: &JointTrajectory,
+        u_ff: Vec<Joint3>,
+        feedback: &FeedbackSettings,
+    ) -> Result<Self, ControlError> {
+        Ok(Self {
+            core: Core::new(Self::NAME, r, u_ff, feedback)?,
+        })
+    }
+}
+
+impl Controller for CtController {
+    fn name(&self) -> &'static str {
+        Self::NAME
+    }
+    fn begin_pass(&mut self, pass: usize) {
+        self.core.begin_pass(pass);
+    }
+    fn tick(&mut self, i: usize, q_meas: &Joint3) -> Joint3 {
+        let (i, fb) = self.core.feedback(i, q_meas);
+        clamp_command(&(self.core.u_ff[i] + fb))
+    }
+    fn end_pass(&mut self, rec: &PassRecord) -> Result<(), ControlError> {
+        self.core.check_record(Self::NAME, rec)
+    }
+    fn feedforward(&self) -> &[Joint3] {
+        &self.core.u_ff
+    }
+}

@@ -1,0 +1,236 @@
+//! `dlc`: disturbance learning control, paper eq. (8) — a disturbance observer in the
+//! iteration domain.
+//!
+//! After pass k the learned command is u_{k+1} = (u_actual)_k − F·y_k, where
+//! (u_actual)_k is what was sent to the servos (clamped, without d) and F·y_k is the
+//! free-motion command of the *recorded* motion, computed offline: the measured angles
+//! are smoothed and differentiated zero-phase (Savitzky–Golay) to (q, q̇, q̈) and fed to
+//! the inverse model. Pass k+1 sends u = clamp(F·r + u_{k+1} + C(e)); pass 1 has
+//! u_1 = 0. With F = G⁻¹ the error obeys (10): e_{k+1} = −T(d_{k+1} − d_k).
+
+use crate::controller::{check_finite, column, Controller, Core, PassRecord};
+use crate::feedback::{clamp_command, FeedbackSettings};
+use crate::ControlError;
+use iterdig_model::signal::{
+    moving_average_centered, smooth_derivatives, DiffSettings, SAVGOL_MAX_ORDER,
+};
+use iterdig_model::{InverseModel, Joint3, JointTrajectory};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+fn default_diff_half_width() -> usize {
+    DiffSettings::default().half_width
+}
+fn default_diff_order() -> usize {
+    DiffSettings::default().order
+}
+
+/// Settings of the DLC, the `[dlc]` table:
+///
+/// ```toml
+/// [dlc]
+/// diff_half_width = 10     # samples; Savitzky–Golay window for q, q̇, q̈ of the record
+/// diff_order = 3           # degree of the local Savitzky–Golay polynomial
+/// smooth_half_width = 0    # samples; centred moving average of the learned command, 0 = off
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DlcSettings {
+    /// Half width (samples) of the Savitzky–Golay window used to smooth and
+    /// differentiate the measured angles before F·y (window 2h+1 samples). Default 10
+    /// (0.21 s at 100 Hz), `iterdig_model::signal::DiffSettings::default()`.
+    #[serde(default = "default_diff_half_width")]
+    pub diff_half_width: usize,
+    /// Degree of the local polynomial (≤ 2·diff_half_width, ≤ 10). Default 3.
+    /// `diff_half_width = 1, diff_order = 2` is plain central differences.
+    #[serde(default = "default_diff_order")]
+    pub diff_order: usize,
+    /// Half width (samples) of an optional centred moving average (zero-phase) of the
+    /// learned command u_{k+1}; 0 disables it (default).
+    #[serde(default)]
+    pub smooth_half_width: usize,
+}
+
+impl Default for DlcSettings {
+    fn default() -> Self {
+        Self {
+            diff_half_width: default_diff_half_width(),
+            diff_order: default_diff_order(),
+            smooth_half_width: 0,
+        }
+    }
+}
+
+impl DlcSettings {
+    /// The Savitzky–Golay settings for the offline differentiation.
+    pub fn diff(&self) -> DiffSettings {
+        DiffSettings {
+            half_width: self.diff_half_width,
+            order: self.diff_order,
+        }
+    }
+
+    /// `diff_order` ≤ 2·`diff_half_width` and ≤ 10; ≥ 2 so that q̈ is estimated.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        if self.diff_order < 2 || self.diff_order > SAVGOL_MAX_ORDER.min(2 * self.diff_half_width) {
+            return Err(ControlError::InvalidSetting {
+                key: "dlc.diff_order".into(),
+                value: format!("{}", self.diff_order),
+                expected: "an integer in 2..=min(10, 2·diff_half_width)",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Joint motion (q, q̇, q̈) of a record, recovered offline by zero-phase
+/// Savitzky–Golay smoothing and differentiation (`iterdig_model::signal`).
+///
+/// # Panics
+/// If `dt` is not positive and finite or `diff` is inadmissible (see
+/// [`DlcSettings::validate`]).
+pub fn recorded_motion(q_meas: &[Joint3], dt: f64, diff: &DiffSettings) -> JointTrajectory {
+    let n = q_meas.len();
+    let mut t = JointTrajectory {
+        dt,
+        q: vec![Joint3::zeros(); n],
+        qd: vec![Joint3::zeros(); n],
+        qdd: vec![Joint3::zeros(); n],
+    };
+    for j in 0..3 {
+        let sd = smooth_derivatives(&column(q_meas, j), dt, diff);
+        for i in 0..n {
+            t.q[i][j] = sd.value[i];
+            t.qd[i][j] = sd.first[i];
+            t.qdd[i][j] = sd.second[i];
+        }
+    }
+    t
+}
+
+/// Disturbance in command units, paper eq. (11): u_dist = u_actual − F·y, with F·y from
+/// [`recorded_motion`]. This is also the DLC update (8). Lengths must match.
+pub fn estimate_disturbance(
+    model: &dyn InverseModel,
+    dt: f64,
+    q_meas: &[Joint3],
+    u_actual: &[Joint3],
+    diff: &DiffSettings,
+) -> Vec<Joint3> {
+    let y = recorded_motion(q_meas, dt, diff);
+    model
+        .valve_commands_along(&y)
+        .iter()
+        .zip(u_actual)
+        .map(|(fy, u)| u - fy)
+        .collect()
+}
+
+/// Disturbance learning controller.
+pub struct DlcController {
+    core: Core,
+    model: Arc<dyn InverseModel + Send + Sync>,
+    settings: DlcSettings,
+    /// Learned disturbance command u_k (pass 1: zero).
+    learned: Vec<Joint3>,
+    /// F·r + u_k, what [`Controller::feedforward`] returns.
+    total: Vec<Joint3>,
+}
+
+impl std::fmt::Debug for DlcController {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DlcController")
+            .field("settings", &self.settings)
+            .field("samples", &self.core.n())
+            .finish_non_exhaustive()
+    }
+}
+
+impl DlcController {
+    /// Name returned by [`Controller::name`].
+    pub const NAME: &'static str = "dlc";
+
+    /// Build from the reference and the inverse model (kept for the offline F·y).
+    pub fn new(
+        r: &JointTrajectory,
+        model: Arc<dyn InverseModel + Send + Sync>,
+        feedback: &FeedbackSettings,
+        settings: &DlcSettings,
+    ) -> Result<Self, ControlError> {
+        let u_ff = model.valve_commands_along(r);
+        Self::with_feedforward(r, u_ff, model, feedback, settings)
+    }
+
+    /// Build with a precomputed u_F = F·r (the model is still needed for F·y).
+    pub fn with_feedforward(
+        r: &JointTrajectory,
+        u_ff: Vec<Joint3>,
+        model: Arc<dyn InverseModel + Send + Sync>,
+        feedback: &FeedbackSettings,
+        settings: &DlcSettings,
+    ) -> Result<Self, ControlError> {
+        settings.validate()?;
+        let core = Core::new(Self::NAME, r, u_ff, feedback)?;
+        Ok(Self {
+            learned: vec![Joint3::zeros(); core.n()],
+            total: core.u_ff.clone(),
+            core,
+            model,
+            settings: settings.clone(),
+        })
+    }
+
+    /// Learned disturbance-compensation command u_k (≈ −d of the last pass).
+    pub fn learned(&self) -> &[Joint3] {
+        &self.learned
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &DlcSettings {
+        &self.settings
+    }
+}
+
+impl Controller for DlcController {
+    fn name(&self) -> &'static str {
+        Self::NAME
+    }
+    fn begin_pass(&mut self, pass: usize) {
+        self.core.begin_pass(pass);
+    }
+    fn tick(&mut self, i: usize, q_meas: &Joint3) -> Joint3 {
+        let (i, fb) = self.core.feedback(i, q_meas);
+        clamp_command(&(self.total[i] + fb))
+    }
+    fn end_pass(&mut self, rec: &PassRecord) -> Result<(), ControlError> {
+        self.core.check_record(Self::NAME, rec)?;
+        let mut next = estimate_disturbance(
+            self.model.as_ref(),
+            self.core.r.dt,
+            rec.q_meas,
+            rec.u_sent,
+            &self.settings.diff(),
+        );
+        if self.settings.smooth_half_width > 0 {
+            for j in 0..3 {
+                let s = moving_average_centered(&column(&next, j), self.settings.smooth_half_width);
+                for (v, sj) in next.iter_mut().zip(s) {
+                    v[j] = sj;
+                }
+            }
+        }
+        check_finite(Self::NAME, rec.pass, &next)?;
+        self.total = self
+            .core
+            .u_ff
+            .iter()
+            .zip(&next)
+            .map(|(a, b)| a + b)
+            .collect();
+        self.learned = next;
+        Ok(())
+    }
+    fn feedforward(&self) -> &[Joint3] {
+        &self.total
+    }
+}

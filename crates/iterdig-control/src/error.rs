@@ -1,0 +1,85 @@
+//! Errors of the control crate.
+
+use thiserror::Error;
+
+/// Everything that can go wrong when building a controller or learning between passes.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ControlError {
+    /// A pass record does not have as many samples as the reference.
+    #[error(
+        "{controller}: pass {pass}: `{field}` has {got} samples but the reference has {expected}"
+    )]
+    LengthMismatch {
+        /// Controller name (`ct`, `ilc`, `dlc`, `vso`).
+        controller: &'static str,
+        /// Pass number (from 1).
+        pass: usize,
+        /// Which record field (`q_meas`, `u_sent`, `feedforward`, ...).
+        field: &'static str,
+        /// Samples found.
+        got: usize,
+        /// Samples expected (reference length).
+        expected: usize,
+    },
+    /// The record's sample period differs from the reference's.
+    #[error("{controller}: pass {pass}: record dt = {got} s but the reference dt = {expected} s")]
+    SamplePeriodMismatch {
+        /// Controller name.
+        controller: &'static str,
+        /// Pass number (from 1).
+        pass: usize,
+        /// Record dt, s.
+        got: f64,
+        /// Reference dt, s.
+        expected: f64,
+    },
+    /// Learning produced a NaN or infinite command; the previous feedforward is kept.
+    #[error(
+        "{controller}: pass {pass}: non-finite learned command {value} at joint {joint} ({joint_name}), sample {sample}"
+    )]
+    NonFiniteCommand {
+        /// Controller name.
+        controller: &'static str,
+        /// Pass number whose record was being learned from.
+        pass: usize,
+        /// Joint index 0..3.
+        joint: usize,
+        /// Joint name (boom, stick, bucket).
+        joint_name: &'static str,
+        /// Sample index in the pass.
+        sample: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A pass record holds a NaN or infinite sample.
+    #[error("{controller}: pass {pass}: non-finite `{field}` value {value} at joint {joint} ({joint_name}), sample {sample}")]
+    NonFiniteRecord {
+        /// Controller name.
+        controller: &'static str,
+        /// Pass number (from 1).
+        pass: usize,
+        /// Record field (`q_meas` or `u_sent`).
+        field: &'static str,
+        /// Joint index 0..3.
+        joint: usize,
+        /// Joint name.
+        joint_name: &'static str,
+        /// Sample index.
+        sample: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A setting is out of its admissible range.
+    #[error("invalid setting `{key}` = {value}: expected {expected}")]
+    InvalidSetting {
+        /// Dotted TOML key, e.g. `feedback.kp[1]`.
+        key: String,
+        /// Offending value, printed.
+        value: String,
+        /// Admissible range, in words.
+        expected: &'static str,
+    },
+    /// The reference trajectory (or a precomputed feedforward) is unusable.
+    #[error("invalid reference: {0}")]
+    InvalidReference(String),
+}

@@ -1,0 +1,165 @@
+//! Bounded (low-gain) joint-space PD feedback C.
+//!
+//! u_fb = Kp·(q_r − q) + Kd·(q̇_r − q̇̂), per joint, where q̇̂ is the backward encoder
+//! difference (q_i − q_{i−1})/dt passed through a causal first-order low-pass with cutoff
+//! `velocity_filter_hz` (exact ZOH pole a = e^{−2π·fc·dt}). Gains are deliberately bounded
+//! (paper §I): high gains would excite the arm's hydraulic resonance.
+
+use crate::ControlError;
+use iterdig_model::{Joint3, JOINT_NAMES};
+use serde::{Deserialize, Serialize};
+
+fn default_velocity_filter_hz() -> f64 {
+    5.0
+}
+
+/// Settings of the feedback C, the `[feedback]` table of an arm config:
+///
+/// ```toml
+/// [feedback]
+/// kp = [2.0, 2.0, 2.0]          # cmd/rad
+/// kd = [0.05, 0.05, 0.05]       # cmd·s/rad
+/// velocity_filter_hz = 5.0      # Hz, optional (default 5)
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeedbackSettings {
+    /// Proportional gains per joint (boom, stick, bucket), normalised command per rad.
+    pub kp: [f64; 3],
+    /// Derivative gains per joint, normalised command per rad/s.
+    pub kd: [f64; 3],
+    /// Cutoff of the causal first-order low-pass on the encoder-difference velocity, Hz.
+    #[serde(default = "default_velocity_filter_hz")]
+    pub velocity_filter_hz: f64,
+}
+
+impl Default for FeedbackSettings {
+    /// Placeholder low-stiffness gains (our assumption, not from the paper).
+    fn default() -> Self {
+        Self {
+            kp: [2.0, 2.0, 2.0],
+            kd: [0.05, 0.05, 0.05],
+            velocity_filter_hz: default_velocity_filter_hz(),
+        }
+    }
+}
+
+/// Check that `v` is finite and ≥ 0, naming `key` otherwise.
+pub(crate) fn check_nonneg(key: String, v: f64) -> Result<(), ControlError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(ControlError::InvalidSetting {
+            key,
+            value: format!("{v}"),
+            expected: "a finite number >= 0",
+        })
+    }
+}
+
+/// Check that `v` is finite and > 0, naming `key` otherwise.
+pub(crate) fn check_pos(key: String, v: f64) -> Result<(), ControlError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ControlError::InvalidSetting {
+            key,
+            value: format!("{v}"),
+            expected: "a finite number > 0",
+        })
+    }
+}
+
+impl FeedbackSettings {
+    /// Validate: gains finite and ≥ 0, filter cutoff finite and > 0. Errors name the
+    /// key as `feedback.kp[j]` etc.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        for j in 0..3 {
+            check_nonneg(format!("feedback.kp[{j}]"), self.kp[j])?;
+            check_nonneg(format!("feedback.kd[{j}]"), self.kd[j])?;
+        }
+        check_pos(
+            "feedback.velocity_filter_hz".into(),
+            self.velocity_filter_hz,
+        )
+    }
+}
+
+/// The PD feedback law with its online velocity estimator. No allocation.
+#[derive(Clone, Debug)]
+pub struct PdFeedback {
+    kp: Joint3,
+    kd: Joint3,
+    a: f64,
+    dt: f64,
+    q_prev: Joint3,
+    v_hat: Joint3,
+    started: bool,
+}
+
+impl PdFeedback {
+    /// Build for a sample period `dt` (s). Validates the settings.
+    pub fn new(settings: &FeedbackSettings, dt: f64) -> Result<Self, ControlError> {
+        settings.validate()?;
+        check_pos("reference.dt".into(), dt)?;
+        Ok(Self {
+            kp: Joint3::from(settings.kp),
+            kd: Joint3::from(settings.kd),
+            a: (-2.0 * std::f64::consts::PI * settings.velocity_filter_hz * dt).exp(),
+            dt,
+            q_prev: Joint3::zeros(),
+            v_hat: Joint3::zeros(),
+            started: false,
+        })
+    }
+
+    /// Forget the estimator state; the next [`PdFeedback::update`] re-initialises it.
+    pub fn reset(&mut self) {
+        self.started = false;
+    }
+
+    /// Current filtered velocity estimate q̇̂, rad/s.
+    pub fn velocity_estimate(&self) -> &Joint3 {
+        &self.v_hat
+    }
+
+    /// One tick: feed the measured angles, get u_fb (not clamped). On the first call
+    /// after a reset the estimator starts at q̇̂ = `qd_ref` (zero derivative error).
+    /// A non-finite measured joint is replaced by the previous measurement.
+    pub fn update(&mut self, q_ref: &Joint3, qd_ref: &Joint3, q_meas: &Joint3) -> Joint3 {
+        let mut q = *q_meas;
+        for j in 0..3 {
+            if !q[j].is_finite() {
+                q[j] = if self.started {
+                    self.q_prev[j]
+                } else {
+                    q_ref[j]
+                };
+            }
+        }
+        if self.started {
+            let raw = (q - self.q_prev) / self.dt;
+            self.v_hat = self.v_hat * self.a + raw * (1.0 - self.a);
+        } else {
+            self.v_hat = *qd_ref;
+            self.started = true;
+        }
+        self.q_prev = q;
+        (q_ref - q).component_mul(&self.kp) + (qd_ref - self.v_hat).component_mul(&self.kd)
+    }
+}
+
+/// Clamp each joint command to [-1, 1]; a non-finite command becomes 0 (valve closed).
+pub fn clamp_command(u: &Joint3) -> Joint3 {
+    u.map(|v| {
+        if v.is_finite() {
+            v.clamp(-1.0, 1.0)
+        } else {
+            0.0
+        }
+    })
+}
+
+pub(crate) fn joint_name(j: usize) -> &'static str {
+    JOINT_NAMES[j]
+}

@@ -1,0 +1,278 @@
+//! Lifted-system theory: eqs. (2), (7), (9), (10) on a simulated discrete SISO loop, and
+//! the convergence checks.
+#![allow(clippy::needless_range_loop)]
+
+use iterdig_control::lifted::*;
+use nalgebra::{DMatrix, DVector};
+
+const N: usize = 60;
+const DT: f64 = 0.01;
+
+/// Second-order lag, relative degree 1: x1⁺ = a1·x1 + b·v, x2⁺ = a2·x2 + x1,
+/// y = x1 + 0.5·x2.
+struct Plant {
+    a1: f64,
+    a2: f64,
+    b: f64,
+}
+
+const G: Plant = Plant {
+    a1: 0.8,
+    a2: 0.6,
+    b: 0.4,
+};
+const KP: f64 = 0.7;
+
+impl Plant {
+    /// Run t = 0..N−1 with command u(t) = kp·(r(t) − y(t)) + w(t) and plant input
+    /// u + dist; returns the commands sent (without `dist`) and y(1..=N).
+    fn run(
+        &self,
+        kp: f64,
+        r: &DVector<f64>,
+        w: &DVector<f64>,
+        dist: &DVector<f64>,
+    ) -> (DVector<f64>, DVector<f64>) {
+        let (mut x1, mut x2) = (0.0, 0.0);
+        let mut y = DVector::zeros(N);
+        let mut sent = DVector::zeros(N);
+        for t in 0..N {
+            let yt = x1 + 0.5 * x2;
+            let u = kp * (r[t] - yt) + w[t];
+            sent[t] = u;
+            let v = u + dist[t];
+            let nx1 = self.a1 * x1 + self.b * v;
+            let nx2 = self.a2 * x2 + x1;
+            x1 = nx1;
+            x2 = nx2;
+            y[t] = x1 + 0.5 * x2;
+        }
+        (sent, y)
+    }
+}
+
+fn impulse() -> DVector<f64> {
+    let mut e = DVector::zeros(N);
+    e[0] = 1.0;
+    e
+}
+
+fn disturbance(k: usize) -> DVector<f64> {
+    DVector::from_fn(N, |t, _| {
+        let s = t as f64 / N as f64;
+        -(0.5 + 0.15 * k as f64) * (std::f64::consts::PI * s).sin()
+            + 0.05 * (k as f64 * s * 7.0).cos()
+    })
+}
+
+/// Reference on the input grid t = 0..N−1 (used by the feedback) and on the output grid
+/// 1..=N (the error). Rest-to-rest with r(0) = 0.
+fn reference() -> (DVector<f64>, DVector<f64>) {
+    let f = |t: usize| {
+        let s = t as f64 / N as f64;
+        0.5 - 0.5 * (std::f64::consts::PI * s).cos()
+    };
+    (
+        DVector::from_fn(N, |t, _| f(t)),
+        DVector::from_fn(N, |t, _| f(t + 1)),
+    )
+}
+
+/// T = G/(1+CG) and T_r = CG/(1+CG) from the closed loop's impulse responses.
+fn lifted_closed_loop() -> (DMatrix<f64>, DMatrix<f64>) {
+    let z = DVector::zeros(N);
+    let (_, t_markov) = G.run(KP, &z, &impulse(), &z);
+    let (_, tr_markov) = G.run(KP, &impulse(), &z, &z);
+    (
+        toeplitz_lower(t_markov.as_slice(), N),
+        toeplitz_lower(tr_markov.as_slice(), N),
+    )
+}
+
+fn rel(a: &DVector<f64>, b: &DVector<f64>) -> f64 {
+    (a - b).amax() / b.amax().max(1e-300)
+}
+
+#[test]
+fn toeplitz_layout() {
+    let t = toeplitz_lower(&[1.0, 2.0, 3.0], 4);
+    #[rustfmt::skip]
+    let want = DMatrix::from_row_slice(4, 4, &[
+        1.0, 0.0, 0.0, 0.0,
+        2.0, 1.0, 0.0, 0.0,
+        3.0, 2.0, 1.0, 0.0,
+        0.0, 3.0, 2.0, 1.0,
+    ]);
+    assert_eq!(t, want);
+}
+
+#[test]
+fn a_ilc_error_recursion_eq7_holds_to_machine_precision() {
+    let (t, tr) = lifted_closed_loop();
+    let (r_in, r_out) = reference();
+    // (2): the lifted model reproduces the simulated loop.
+    let w = disturbance(9);
+    let dd = disturbance(3);
+    let (_, y) = G.run(KP, &r_in, &w, &dd);
+    assert!(rel(&y, &(&t * (&w + &dd) + &tr * &r_in)) < 1e-13);
+
+    // The IlcController's PD learning function (non-causal moving average); the one-step
+    // lead is implicit in the grids (u(t) learns from e(t+1)).
+    let l = pd_learning_matrix(N, DT, 0.8, 0.004, 2, 0);
+    let m = ilc_iteration_matrix(&t, &l);
+    let mut u = DVector::zeros(N);
+    let mut d_prev = disturbance(1);
+    let (_, y) = G.run(KP, &r_in, &u, &d_prev);
+    let mut e = &r_out - y;
+    for k in 2..=10 {
+        u += &l * &e; // (5)
+        let d = disturbance(k);
+        let (_, y) = G.run(KP, &r_in, &u, &d);
+        let e_next = &r_out - y;
+        let predicted = &m * &e - &t * (&d - &d_prev); // (7)
+        let err = rel(&e_next, &predicted);
+        assert!(err < 1e-12, "pass {k}: {err}");
+        e = e_next;
+        d_prev = d;
+    }
+    assert!(check_convergence(&m).spectral_radius.is_finite());
+}
+
+#[test]
+fn b_dlc_with_exact_inverse_eq10_and_one_step_convergence() {
+    let (t, _) = lifted_closed_loop();
+    let z = DVector::zeros(N);
+    let (_, g_markov) = G.run(0.0, &z, &impulse(), &z);
+    let g = toeplitz_lower(g_markov.as_slice(), N);
+    let f = g.try_inverse().expect("first Markov parameter b != 0");
+    let (r_in, r_out) = reference();
+    let ff = &f * &r_out; // F·r
+                          // disturbance changes for 5 passes, then repeats
+    let ds: Vec<DVector<f64>> = (1..=8).map(|k| disturbance(k.min(5))).collect();
+    let mut learned = DVector::zeros(N); // u_1 = 0
+    for (k, d) in ds.iter().enumerate() {
+        let (sent, y) = G.run(KP, &r_in, &(&ff + &learned), d);
+        let e = &r_out - &y;
+        if k > 0 {
+            // (10): e_{k+1} = −T(d_{k+1} − d_k)
+            let predicted = -(&t * (d - &ds[k - 1]));
+            assert!((&e - &predicted).amax() < 1e-12, "pass {}", k + 1);
+        }
+        if k >= 5 {
+            assert!(e.amax() < 1e-9, "pass {}: {}", k + 1, e.amax());
+        } else {
+            assert!(e.amax() > 1e-3);
+        }
+        // (8): u_{k+1} = (u_actual)_k − F·y_k with u_actual = C·e + F·r + u_k (= sent)
+        learned = &sent - &f * &y;
+        assert!((&learned + d).amax() < 1e-9, "learned = −d");
+    }
+    // (9) with F = G⁻¹: 1 − T(F + C) = 0. C reaches the output grid through a one-sample
+    // shift S (u(t) sees y(t)).
+    let s = DMatrix::from_fn(N, N, |i, j| if i == j + 1 { 1.0 } else { 0.0 });
+    let m = ilc_iteration_matrix(&t, &(&f + &s * KP));
+    assert!(m.amax() < 1e-9);
+    let rep = check_convergence(&m);
+    assert!(rep.spectral_radius < 1e-9 && rep.monotone);
+}
+
+/// P(z) = z/(z − 0.9)²: h_m = m·0.9^(m−1), m ≥ 1; L = 0.5; N = 50.
+fn classic() -> DMatrix<f64> {
+    let markov: Vec<f64> = (1..=50)
+        .map(|m: i32| m as f64 * 0.9f64.powi(m - 1))
+        .collect();
+    DMatrix::identity(50, 50) - toeplitz_lower(&markov, 50) * 0.5
+}
+
+#[test]
+fn c_stable_but_not_monotone_classic_example() {
+    let m = classic();
+    let rep = check_convergence(&m);
+    eprintln!("{rep}");
+    assert!((rep.spectral_radius - 0.5).abs() < 1e-15);
+    assert!(rep.max_singular_value > 10.0, "{}", rep.max_singular_value);
+    assert!(rep.asymptotically_stable && !rep.monotone && rep.stable_but_not_monotone());
+    assert_eq!(rep.warning(), Some(ConvergenceReport::NOT_MONOTONE));
+    assert!(rep.to_string().contains("stable but not monotone"));
+    // The transient: ‖e_k‖ grows by orders of magnitude before it decays.
+    let mut e = DVector::from_element(50, 1.0);
+    let e0 = e.norm();
+    let mut peak = (0usize, e0);
+    let mut k_small = None;
+    for k in 1..=5000 {
+        e = &m * &e;
+        let n = e.norm();
+        if n > peak.1 {
+            peak = (k, n);
+        }
+        if k_small.is_none() && k > peak.0 && n < 1e-3 * e0 {
+            k_small = Some(k);
+        }
+    }
+    eprintln!(
+        "peak |e|/|e0| = {:e} at pass {}, below 1e-3 at pass {:?}",
+        peak.1 / e0,
+        peak.0,
+        k_small
+    );
+    // references.md: ~1e10-fold growth by iteration ~12 (here 1.2e11 at pass 13)
+    assert!(peak.1 / e0 > 1e9 && (8..=20).contains(&peak.0));
+    assert!(k_small.is_some(), "the iteration eventually converges");
+}
+
+#[test]
+fn d_monotone_case_passes() {
+    // P(z) = 0.5/(z − 0.5): h_m = 0.5^m; L = 1 → ‖1 − zP‖∞ = 2/3.
+    let markov: Vec<f64> = (1..=40).map(|m| 0.5f64.powi(m)).collect();
+    let m = DMatrix::identity(40, 40) - toeplitz_lower(&markov, 40);
+    let rep = check_convergence(&m);
+    assert!(
+        rep.asymptotically_stable && rep.monotone && rep.warning().is_none(),
+        "{rep}"
+    );
+    assert!((rep.spectral_radius - 0.5).abs() < 1e-15);
+    assert!(rep.max_singular_value < 2.0 / 3.0 + 1e-9);
+    let mut e = DVector::from_fn(40, |i, _| (i as f64 * 0.3).sin() + 1.0);
+    for _ in 0..30 {
+        let next = &m * &e;
+        assert!(next.norm() < e.norm());
+        e = next;
+    }
+}
+
+#[test]
+fn non_triangular_matrices_use_the_general_eigen_solver() {
+    // M = S·D·S⁻¹ with known eigenvalues, largest modulus 0.9 (a complex pair).
+    let n = 12;
+    let s = DMatrix::from_fn(n, n, |i, j| {
+        if i == j {
+            1.0
+        } else {
+            0.1 * ((i * 7 + j * 3) % 5) as f64 - 0.2
+        }
+    });
+    let mut d = DMatrix::zeros(n, n);
+    for i in 0..n - 2 {
+        d[(i, i)] = 0.8 - 0.1 * i as f64;
+    }
+    let (c, si) = (0.9 * 0.5f64.cos(), 0.9 * 0.5f64.sin());
+    d[(n - 2, n - 2)] = c;
+    d[(n - 2, n - 1)] = -si;
+    d[(n - 1, n - 2)] = si;
+    d[(n - 1, n - 1)] = c;
+    let m = &s * d * s.clone().try_inverse().unwrap();
+    let rep = check_convergence(&m);
+    assert!(
+        (rep.spectral_radius - 0.9).abs() < 1e-9,
+        "{}",
+        rep.spectral_radius
+    );
+    // The PD learning matrix with a centred average is not triangular.
+    let l = pd_learning_matrix(20, DT, 1.0, 0.01, 3, 0);
+    assert!(l[(6, 9)] != 0.0 && l[(9, 6)] != 0.0);
+    let ma = moving_average_matrix(20, 3);
+    for i in 0..20 {
+        assert!((ma.row(i).sum() - 1.0).abs() < 1e-12);
+    }
+    assert!(ma[(5, 8)] != 0.0 && ma[(8, 5)] != 0.0);
+}

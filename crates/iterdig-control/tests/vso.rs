@@ -1,0 +1,292 @@
+//! The variable-structure observer (13)–(16): disturbance tracking, linearisation and
+//! the sign of L2, and the VsoController loop (Fig. 6).
+#![allow(clippy::needless_range_loop)]
+
+mod common;
+
+use common::LinearModel;
+use iterdig_control::*;
+use iterdig_model::{Joint3, JointTrajectory};
+use nalgebra::Matrix3;
+
+const DT: f64 = 0.01;
+const M: f64 = 0.05;
+const C: f64 = 1.0;
+
+/// Continuous plant m·ÿ + c·ẏ = v, v held over a tick, RK4 with 100 sub-steps.
+#[derive(Clone, Copy)]
+struct Continuous {
+    y: f64,
+    v: f64,
+}
+
+impl Continuous {
+    fn step(&mut self, input: f64) {
+        let f = |s: [f64; 2]| [s[1], (input - C * s[1]) / M];
+        let h = DT / 100.0;
+        let mut s = [self.y, self.v];
+        for _ in 0..100 {
+            let k1 = f(s);
+            let k2 = f([s[0] + 0.5 * h * k1[0], s[1] + 0.5 * h * k1[1]]);
+            let k3 = f([s[0] + 0.5 * h * k2[0], s[1] + 0.5 * h * k2[1]]);
+            let k4 = f([s[0] + h * k3[0], s[1] + h * k3[1]]);
+            for i in 0..2 {
+                s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+        self.y = s[0];
+        self.v = s[1];
+    }
+}
+
+fn distinct_poles() -> VsoJointSettings {
+    // a2 = 120, a1 = 4000, a0 = 30000 (Hurwitz, distinct roots)
+    VsoJointSettings {
+        m: M,
+        d: C,
+        l1: 20.0,
+        l2: -300.0,
+        w: 0.1,
+        gamma_e: 0.02,
+    }
+}
+
+#[test]
+fn from_poles_places_a_triple_pole() {
+    let s = VsoJointSettings::from_poles(M, C, 30.0, 0.02);
+    let [a2, a1, a0] = s.char_poly();
+    assert!((a2 - 90.0).abs() < 1e-9 && (a1 - 2700.0).abs() < 1e-7 && (a0 - 27000.0).abs() < 1e-6);
+    assert!(s.is_stable() && s.l2 < 0.0);
+    s.validate("vso.boom").unwrap();
+    VsoSettings::default().validate().unwrap();
+}
+
+#[test]
+fn observer_tracks_a_constant_disturbance_with_zero_steady_state_error() {
+    for p in [distinct_poles(), VsoJointSettings::default()] {
+        let mut obs = VsObserver::new(&p, DT).unwrap();
+        let mut plant = Continuous { y: 0.3, v: 0.0 };
+        obs.reset(plant.y, 0.0, 0.0);
+        let dist = -0.25;
+        for i in 0..600 {
+            let t = i as f64 * DT;
+            // excitation early, then a constant command
+            let u = if t < 2.0 { 0.2 * (3.0 * t).sin() } else { 0.1 };
+            let d = if t >= 0.5 { dist } else { 0.0 };
+            let y0 = plant.y;
+            plant.step(u + d);
+            obs.step(y0, plant.y, u);
+        }
+        assert!(
+            (obs.disturbance() - dist).abs() < 1e-6,
+            "{}",
+            obs.disturbance()
+        );
+        assert!((obs.position() - plant.y).abs() < 1e-6);
+        assert!((obs.velocity() - plant.v).abs() < 1e-4);
+    }
+}
+
+#[test]
+fn observer_estimates_a_slowly_varying_disturbance() {
+    let mut obs = VsObserver::new(&distinct_poles(), DT).unwrap();
+    let mut plant = Continuous { y: 0.0, v: 0.0 };
+    obs.reset(0.0, 0.0, 0.0);
+    let mut worst: f64 = 0.0;
+    for i in 0..500 {
+        let t = i as f64 * DT;
+        let u = 0.3 * (2.0 * t).sin();
+        let d = 0.2 * (0.5 * t).sin();
+        let y0 = plant.y;
+        plant.step(u + d);
+        obs.step(y0, plant.y, u);
+        if t > 2.0 {
+            worst = worst.max((obs.disturbance() - d).abs());
+        }
+    }
+    assert!(worst < 0.01, "{worst}");
+}
+
+fn jacobian(obs: &VsObserver) -> Matrix3<f64> {
+    let mut j = Matrix3::zeros();
+    for c in 0..3 {
+        let h = [1e-6, 1e-5, 1e-5][c];
+        let mut plus = obs.clone();
+        let mut minus = obs.clone();
+        let mut xp = [0.0; 3];
+        let mut xm = [0.0; 3];
+        xp[c] = h;
+        xm[c] = -h;
+        plus.set_state(xp);
+        minus.set_state(xm);
+        plus.step(0.0, 0.0, 0.0);
+        minus.step(0.0, 0.0, 0.0);
+        for r in 0..3 {
+            j[(r, c)] = (plus.state()[r] - minus.state()[r]) / (2.0 * h);
+        }
+    }
+    j
+}
+
+#[test]
+fn linearised_discrete_observer_matches_the_characteristic_polynomial() {
+    let p = distinct_poles();
+    let obs = VsObserver::new(&p, DT).unwrap();
+    let j = jacobian(&obs);
+    // one tick of the linearised observer is exp(A·dt)
+    let phi = (p.error_matrix() * DT).exp();
+    eprintln!("J − exp(A·dt) = {}", j - phi);
+    assert!((j - phi).amax() < 1e-3 * phi.amax(), "{j} vs {phi}");
+    // continuous poles λ = ln(μ)/dt → polynomial coefficients vs the formula
+    let lam: Vec<_> = j
+        .complex_eigenvalues()
+        .iter()
+        .map(|mu| mu.ln() / DT)
+        .collect();
+    let a2 = -(lam[0] + lam[1] + lam[2]);
+    let a1 = lam[0] * lam[1] + lam[0] * lam[2] + lam[1] * lam[2];
+    let a0 = -(lam[0] * lam[1] * lam[2]);
+    let want = p.char_poly();
+    for (got, want) in [a2, a1, a0].iter().zip(want) {
+        assert!(got.im.abs() < 1e-6 * want.abs());
+        assert!(
+            (got.re - want).abs() < 1e-4 * want.abs(),
+            "{} vs {want}",
+            got.re
+        );
+    }
+    // k = W/γe, a2 = (k+d)/m, a1 = k(d+mL1)/m², a0 = −L2·k/m
+    let k = p.w / p.gamma_e;
+    assert!((want[0] - (k + p.d) / p.m).abs() < 1e-12);
+    assert!((want[1] - k * (p.d + p.m * p.l1) / (p.m * p.m)).abs() < 1e-9);
+    assert!((want[2] + p.l2 * k / p.m).abs() < 1e-9);
+}
+
+#[test]
+fn the_sign_of_l2_decides_stability() {
+    for l2 in [-300.0, -10.0, 10.0, 300.0] {
+        let p = VsoJointSettings {
+            l2,
+            ..distinct_poles()
+        };
+        let obs = VsObserver::new(&p, DT).unwrap();
+        let rho = jacobian(&obs)
+            .complex_eigenvalues()
+            .iter()
+            .map(|m| m.norm())
+            .fold(0.0, f64::max);
+        assert_eq!(rho < 1.0, l2 < 0.0, "L2 = {l2}: rho = {rho}");
+        assert_eq!(p.is_stable(), l2 < 0.0);
+        assert_eq!(p.validate("vso.boom").is_ok(), l2 < 0.0);
+    }
+    let bad = VsoSettings {
+        stick: VsoJointSettings {
+            l2: 5.0,
+            ..distinct_poles()
+        },
+        ..VsoSettings::default()
+    };
+    let err = bad.validate().unwrap_err();
+    assert!(err.to_string().contains("vso.stick.l2"), "{err}");
+}
+
+#[test]
+fn stiff_sliding_term_is_substepped() {
+    // W/γe = 1000 with m = 0.05: |λ| ~ 2e4 1/s → many RK4 sub-steps, still accurate.
+    let p = VsoJointSettings::from_poles(M, C, 5000.0, 1e-4);
+    let obs = VsObserver::new(&p, DT).unwrap();
+    assert!(obs.substeps() > 100, "{}", obs.substeps());
+    let mut obs = obs;
+    let mut plant = Continuous { y: 0.0, v: 0.0 };
+    obs.reset(0.0, 0.0, 0.0);
+    for _ in 0..300 {
+        let y0 = plant.y;
+        plant.step(0.1 + 0.2);
+        obs.step(y0, plant.y, 0.1);
+        assert!(obs.disturbance().is_finite());
+    }
+    assert!(
+        (obs.disturbance() - 0.2).abs() < 1e-4,
+        "{}",
+        obs.disturbance()
+    );
+    // absurd stiffness is refused
+    let p = VsoJointSettings::from_poles(M, C, 1e7, 1e-9);
+    assert!(VsObserver::new(&p, DT).is_err());
+}
+
+fn moving_reference(n: usize) -> JointTrajectory {
+    let a = Joint3::new(0.2, -0.15, 0.3);
+    let w = 1.5;
+    JointTrajectory {
+        dt: DT,
+        q: (0..n).map(|i| a * (w * i as f64 * DT).sin()).collect(),
+        qd: (0..n)
+            .map(|i| a * (w * (w * i as f64 * DT).cos()))
+            .collect(),
+        qdd: (0..n)
+            .map(|i| a * (-w * w * (w * i as f64 * DT).sin()))
+            .collect(),
+    }
+}
+
+fn run_loop(ctrl: &mut dyn Controller, r: &JointTrajectory, dist: Joint3) -> Vec<Joint3> {
+    let mut plants = [0, 1, 2].map(|j| Continuous {
+        y: r.q[0][j],
+        v: r.qd[0][j],
+    });
+    ctrl.begin_pass(1);
+    let mut e = Vec::new();
+    for i in 0..r.len() {
+        let y = Joint3::new(plants[0].y, plants[1].y, plants[2].y);
+        e.push(r.q[i] - y);
+        let u = ctrl.tick(i, &y);
+        let d = if i as f64 * DT >= 1.0 {
+            dist
+        } else {
+            Joint3::zeros()
+        };
+        for j in 0..3 {
+            plants[j].step(u[j] + d[j]);
+        }
+    }
+    e
+}
+
+#[test]
+fn vso_controller_cancels_a_constant_disturbance_in_the_loop() {
+    let r = moving_reference(500);
+    let model = LinearModel { m: M, c: C };
+    let fb = FeedbackSettings {
+        kp: [2.0; 3],
+        kd: [0.05; 3],
+        velocity_filter_hz: 5.0,
+    };
+    let j = VsoJointSettings::from_poles(M, C, 30.0, 0.02);
+    let settings = VsoSettings {
+        boom: j,
+        stick: j,
+        bucket: j,
+    };
+    let dist = Joint3::new(0.2, -0.15, 0.1);
+    let mut vso = VsoController::new(&r, &model, &fb, &settings).unwrap();
+    let mut ct = CtController::new(&r, &model, &fb).unwrap();
+    let e_vso = run_loop(&mut vso, &r, dist);
+    let e_ct = run_loop(&mut ct, &r, dist);
+    let tail = |e: &[Joint3]| e[400..].iter().map(|v| v.amax()).fold(0.0, f64::max);
+    eprintln!("tail error: vso {:e}, ct {:e}", tail(&e_vso), tail(&e_ct));
+    assert!(tail(&e_ct) > 0.02);
+    assert!(tail(&e_vso) < 1e-3, "{}", tail(&e_vso));
+    assert!(
+        (vso.disturbance_estimate() - dist).amax() < 1e-3,
+        "{}",
+        vso.disturbance_estimate()
+    );
+    assert!((vso.disturbance_history()[499] - dist).amax() < 1e-3);
+    assert_eq!(vso.feedforward().len(), r.len());
+    // begin_pass resets the estimate
+    vso.begin_pass(2);
+    let u = vso.tick(0, &r.q[0]);
+    assert!(u.iter().all(|v| v.is_finite()));
+    assert_eq!(vso.disturbance_estimate(), Joint3::zeros());
+}

@@ -1,0 +1,207 @@
+//! Shared CSV reading machinery: records with line numbers, number parsing, and the
+//! pass/time sequencing rules common to the dataset and the field-log formats.
+
+use std::fs::File;
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+
+use crate::IoError;
+
+/// Sampling rate of both pass-based formats, Hz.
+pub const SAMPLE_RATE_HZ: f64 = 100.0;
+/// Sample period of both pass-based formats, s.
+pub const SAMPLE_PERIOD_S: f64 = 1.0 / SAMPLE_RATE_HZ;
+/// Largest accepted deviation of a `time_s` value from `i / 100`, s.
+pub const TIME_TOLERANCE_S: f64 = 1e-6;
+
+/// `i`-th sample time of a pass, `i / 100` (correctly rounded, so it prints as the
+/// short decimal `0.07`, not `0.07000000000000001`).
+pub(crate) fn sample_time(i: usize) -> f64 {
+    i as f64 / SAMPLE_RATE_HZ
+}
+
+/// A CSV file read record by record (header included), fields trimmed.
+pub(crate) struct CsvFile {
+    path: PathBuf,
+    reader: csv::Reader<BufReader<File>>,
+    pub rec: csv::StringRecord,
+}
+
+impl CsvFile {
+    pub fn open(path: &Path) -> Result<Self, IoError> {
+        let file = File::open(path).map_err(|e| IoError::io(path, e))?;
+        let reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .from_reader(BufReader::new(file));
+        Ok(Self {
+            path: path.to_path_buf(),
+            reader,
+            rec: csv::StringRecord::new(),
+        })
+    }
+
+    /// Reads the next record into `self.rec`; its 1-based line, or `None` at the end.
+    pub fn next_record(&mut self) -> Result<Option<u64>, IoError> {
+        match self.reader.read_record(&mut self.rec) {
+            Ok(true) => Ok(Some(self.rec.position().map_or(0, |p| p.line()))),
+            Ok(false) => Ok(None),
+            Err(e) => Err(self.csv_error(e)),
+        }
+    }
+
+    /// Reads the header (first record). An empty file is an error at line 1.
+    pub fn header(&mut self, expected: &str) -> Result<(u64, Vec<String>), IoError> {
+        let Some(line) = self.next_record()? else {
+            return Err(self.err(1, format!("empty file: expected the header `{expected}`")));
+        };
+        let mut cols: Vec<String> = self.rec.iter().map(str::to_string).collect();
+        if let Some(first) = cols.first_mut() {
+            if let Some(stripped) = first.strip_prefix('\u{feff}') {
+                *first = stripped.trim().to_string();
+            }
+        }
+        Ok((line, cols))
+    }
+
+    pub fn err(&self, line: u64, reason: impl Into<String>) -> IoError {
+        IoError::format(&self.path, line, reason)
+    }
+
+    /// Checks the field count of the current record.
+    pub fn expect_fields(&self, line: u64, n: usize, header: &str) -> Result<(), IoError> {
+        let got = self.rec.len();
+        if got == n {
+            Ok(())
+        } else {
+            Err(self.err(
+                line,
+                format!("expected {n} fields (header `{header}`), found {got}"),
+            ))
+        }
+    }
+
+    fn csv_error(&self, e: csv::Error) -> IoError {
+        let line = e.position().map(|p| p.line());
+        match e.into_kind() {
+            csv::ErrorKind::Io(io) => IoError::io(&self.path, io),
+            csv::ErrorKind::Utf8 { err, .. } => self.err(
+                line.unwrap_or(0),
+                format!("field {} is not valid UTF-8", err.field() + 1),
+            ),
+            other => match line {
+                Some(l) => self.err(l, format!("malformed CSV: {other:?}")),
+                None => IoError::invalid(&self.path, format!("malformed CSV: {other:?}")),
+            },
+        }
+    }
+}
+
+/// Parses a pass number (a non-negative integer).
+pub(crate) fn parse_pass(s: &str) -> Result<u64, String> {
+    s.parse::<u64>()
+        .map_err(|_| format!("pass = `{s}` is not a non-negative integer"))
+}
+
+/// Parses a finite floating-point value of column `col`.
+pub(crate) fn parse_finite(s: &str, col: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .parse()
+        .map_err(|_| format!("{col} = `{s}` is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("{col} = {s} is not finite"))
+    }
+}
+
+/// The pass/time sequencing rules shared by datasets and field logs: passes numbered
+/// from `first`, consecutive and non-decreasing; inside a pass `time_s = i/100 ± 1e-6`.
+pub(crate) struct PassClock {
+    first: u64,
+    pass: Option<u64>,
+    index: usize,
+    prev_time: f64,
+}
+
+impl PassClock {
+    pub fn new(first: u64) -> Self {
+        Self {
+            first,
+            pass: None,
+            index: 0,
+            prev_time: 0.0,
+        }
+    }
+
+    /// Accepts the next row; `Ok(true)` when it opens a new pass.
+    pub fn advance(&mut self, pass: u64, time_text: &str, time: f64) -> Result<bool, String> {
+        let new_pass = match self.pass {
+            None if pass == self.first => true,
+            None => {
+                return Err(format!(
+                    "pass = {pass} but the first pass must be {}",
+                    self.first
+                ))
+            }
+            Some(cur) if pass == cur => false,
+            Some(cur) if pass == cur + 1 => true,
+            Some(cur) if pass < cur => {
+                return Err(format!(
+                    "pass = {pass} after pass {cur}: pass numbers must not go backwards"
+                ))
+            }
+            Some(cur) => {
+                return Err(format!(
+                "pass = {pass} after pass {cur}: passes must be consecutive (pass {} is missing)",
+                cur + 1
+            ))
+            }
+        };
+        let index = if new_pass { 0 } else { self.index + 1 };
+        let expected = sample_time(index);
+        if (time - expected).abs() > TIME_TOLERANCE_S {
+            return Err(if index == 0 {
+                format!("time_s = {time_text} but a pass must start at time 0 (pass {pass})")
+            } else if time <= self.prev_time {
+                format!(
+                    "time_s = {time_text} is not after the previous time {} (out of order; expected {expected}, pass {pass})",
+                    self.prev_time
+                )
+            } else {
+                format!(
+                    "time_s = {time_text} but expected {expected} (100 Hz sampling, pass {pass})"
+                )
+            });
+        }
+        self.pass = Some(pass);
+        self.index = index;
+        self.prev_time = time;
+        Ok(new_pass)
+    }
+}
+
+/// Checks, before writing, that `time` follows the sampling rule; the reason if not.
+pub(crate) fn check_times(time: &[f64]) -> Result<(), String> {
+    for (i, &t) in time.iter().enumerate() {
+        if !t.is_finite() || (t - sample_time(i)).abs() > TIME_TOLERANCE_S {
+            return Err(format!(
+                "time[{i}] = {t} but expected {} (100 Hz sampling)",
+                sample_time(i)
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks a sample period given with the data against the format's 100 Hz.
+pub(crate) fn check_dt(dt: f64) -> Result<(), String> {
+    if (dt - SAMPLE_PERIOD_S).abs() <= 1e-12 {
+        Ok(())
+    } else {
+        Err(format!(
+            "dt = {dt} s but the format is sampled at 100 Hz (dt = 0.01 s); resample first"
+        ))
+    }
+}

@@ -1,0 +1,195 @@
+//! One pass of the arm along the reference under a controller: the 100 Hz loop
+//! (encoders → controller → servo input (+ injected disturbance) → plant), with an
+//! optional soil environment acting on the bucket tip.
+//!
+//! At every sample i the encoders read the arm, the controller returns u_i (what is
+//! logged as u_actual), the servo receives clamp(u_i + d_i) where d is the replayed
+//! disturbance of §IV-B (input d of Figs. 3–4, never shown to the controller), and the
+//! plant advances one period. The soil force is re-evaluated at the start of every
+//! RK4 substep and held over it; its terrain is advanced once per period.
+
+use crate::plant::{control_period, rk4_step, check_finite, NonFiniteState, PlantInputs, PlantState};
+use crate::sensors::Encoders;
+use iterdig_control::Controller;
+use iterdig_model::kinematics::{forward_kinematics, tip_jacobian, Point2};
+use iterdig_model::path::CutReference;
+use iterdig_model::{Joint3, MachineModel};
+use nalgebra::{Vector2, Vector3};
+
+/// Bucket kinematics handed to the soil.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ToolKinematics {
+    /// Bucket tip (cutting edge) position, m.
+    pub tip: Point2,
+    /// Tip velocity, m/s.
+    pub tip_vel: Vector2<f64>,
+    /// Attack angle θ3 = q1 + q2 + q3 (bucket link to horizontal), rad.
+    pub attack: f64,
+    /// Bucket joint position, m.
+    pub bucket_joint: Point2,
+}
+
+impl ToolKinematics {
+    /// Tool kinematics of the arm state (q, q̇).
+    pub fn of(machine: &MachineModel, q: &Joint3, qd: &Joint3) -> Self {
+        let fk = forward_kinematics(&machine.arm, q);
+        let j = tip_jacobian(&machine.arm, q);
+        ToolKinematics {
+            tip: fk.tip(),
+            tip_vel: j * qd,
+            attack: fk.theta[2],
+            bucket_joint: fk.points[2],
+        }
+    }
+}
+
+/// Something that pushes on the bucket: the soil, or nothing.
+pub trait Environment {
+    /// Force on the bucket tip in world axes, N. Pure: called at every substep.
+    fn tool_force(&self, tool: &ToolKinematics) -> Vector2<f64>;
+    /// Advances the environment state (terrain removal, fill, inclusions) by one
+    /// control period after the arm moved.
+    fn advance(&mut self, tool: &ToolKinematics, dt: f64);
+}
+
+/// Joint torques of a tip force: τ = Jᵀ·F.
+#[inline]
+pub fn tip_force_torques(machine: &MachineModel, q: &Joint3, force: &Vector2<f64>) -> Joint3 {
+    tip_jacobian(&machine.arm, q).transpose() * force
+}
+
+/// Everything recorded during a pass, one entry per control sample.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PassLog {
+    /// Pass number (from 1).
+    pub pass: usize,
+    /// Sample period, s.
+    pub dt: f64,
+    /// True joint angles, rad.
+    pub q: Vec<Joint3>,
+    /// True joint rates, rad/s.
+    pub qd: Vec<Joint3>,
+    /// Encoder readings, rad.
+    pub q_meas: Vec<Joint3>,
+    /// Commands the controller sent (u_actual), normalised.
+    pub u: Vec<Joint3>,
+    /// True bucket-tip positions, m.
+    pub tip: Vec<Point2>,
+    /// Soil force on the tip, N.
+    pub soil_force: Vec<Vector2<f64>>,
+}
+
+/// Why a pass could not be simulated.
+#[derive(Debug, thiserror::Error)]
+pub enum PassError {
+    /// Divergence of the plant.
+    #[error("pass {pass}: {source}")]
+    NonFinite {
+        /// Pass number.
+        pass: usize,
+        /// Where it diverged.
+        source: NonFiniteState,
+    },
+    /// The disturbance does not match the reference.
+    #[error("pass {pass}: the disturbance has {found} samples but the reference path has {expected}")]
+    DisturbanceLength {
+        /// Pass number.
+        pass: usize,
+        /// Samples in the disturbance.
+        found: usize,
+        /// Samples in the reference.
+        expected: usize,
+    },
+}
+
+/// Plant + sensors + reference: runs passes.
+pub struct Simulator<'a> {
+    /// The machine.
+    pub machine: &'a MachineModel,
+    /// The reference pass.
+    pub reference: &'a CutReference,
+    /// RK4 substeps per control period.
+    pub substeps: usize,
+    /// Encoder settings.
+    pub sensors: crate::config::SensorConfig,
+}
+
+impl<'a> Simulator<'a> {
+    /// Runs pass `pass` with the controller, an optional replayed servo disturbance
+    /// (one vector per sample) and an optional environment. The encoders' noise
+    /// stream depends on (sensor seed, `noise_stream`).
+    pub fn run_pass(
+        &self,
+        controller: &mut dyn Controller,
+        pass: usize,
+        noise_stream: u64,
+        disturbance: Option<&[Joint3]>,
+        mut env: Option<&mut dyn Environment>,
+    ) -> Result<PassLog, PassError> {
+        let r = &self.reference.joints;
+        let n = r.len();
+        if let Some(d) = disturbance {
+            if d.len() != n {
+                return Err(PassError::DisturbanceLength {
+                    pass,
+                    found: d.len(),
+                    expected: n,
+                });
+            }
+        }
+        let m = self.machine;
+        let dt = r.dt;
+        let h = dt / self.substeps as f64;
+        let mut encoders = Encoders::new(&self.sensors, noise_stream);
+        let tool0 = ToolKinematics::of(m, &r.q[0], &Vector3::zeros());
+        let f0 = env.as_ref().map_or(Vector2::zeros(), |e| e.tool_force(&tool0));
+        let mut state = PlantState::at_rest(m, &r.q[0], &tip_force_torques(m, &r.q[0], &f0));
+        let mut log = PassLog {
+            pass,
+            dt,
+            q: Vec::with_capacity(n),
+            qd: Vec::with_capacity(n),
+            q_meas: Vec::with_capacity(n),
+            u: Vec::with_capacity(n),
+            tip: Vec::with_capacity(n),
+            soil_force: Vec::with_capacity(n),
+        };
+        controller.begin_pass(pass);
+        for i in 0..n {
+            let y = encoders.measure(&state.q);
+            let u = controller.tick(i, &y);
+            let tool = ToolKinematics::of(m, &state.q, &state.qd);
+            let force = env.as_ref().map_or(Vector2::zeros(), |e| e.tool_force(&tool));
+            log.q.push(state.q);
+            log.qd.push(state.qd);
+            log.q_meas.push(y);
+            log.u.push(u);
+            log.tip.push(tool.tip);
+            log.soil_force.push(force);
+            if i + 1 == n {
+                break;
+            }
+            let servo = u + disturbance.map_or(Vector3::zeros(), |d| d[i]);
+            let time = i as f64 * dt;
+            match env.as_deref_mut() {
+                None => {
+                    let inputs = PlantInputs::new(servo, Vector3::zeros());
+                    state = control_period(m, &state, &inputs, dt, self.substeps, time)
+                        .map_err(|source| PassError::NonFinite { pass, source })?;
+                }
+                Some(e) => {
+                    for _ in 0..self.substeps {
+                        let tool = ToolKinematics::of(m, &state.q, &state.qd);
+                        let f = e.tool_force(&tool);
+                        let inputs = PlantInputs::new(servo, tip_force_torques(m, &state.q, &f));
+                        state = rk4_step(m, &state, &inputs, h);
+                    }
+                    check_finite(&state, time + dt, h)
+                        .map_err(|source| PassError::NonFinite { pass, source })?;
+                    e.advance(&ToolKinematics::of(m, &state.q, &state.qd), dt);
+                }
+            }
+        }
+        Ok(log)
+    }
+}

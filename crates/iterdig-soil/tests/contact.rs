@@ -1,0 +1,278 @@
+use iterdig_soil::inclusions::{generate, ROOT_STIFFNESS};
+use iterdig_soil::*;
+use proptest::prelude::*;
+
+const Z0: f64 = -0.55;
+const W: f64 = 0.45;
+
+fn soil_no_inclusions(name: &str) -> SoilParams {
+    let mut s = load_preset(name).unwrap();
+    s.inclusions.rate = 0.0;
+    s
+}
+
+fn sim_with(soil: SoilParams) -> SoilSim {
+    SoilSim::new(soil, &TerrainConfig::default(), BucketParams::default(), 7)
+}
+
+fn tool(x: f64, z: f64, vx: f64, vz: f64) -> ToolState {
+    ToolState {
+        tip: [x, z],
+        tip_vel: [vx, vz],
+        rake: 50f64.to_radians(),
+    }
+}
+
+/// Drags the edge along a straight line from (x0, z0) to (x1, z1) at 0.3 m/s with a
+/// 10 ms control period.
+fn drag_line(s: &mut SoilSim, p0: [f64; 2], p1: [f64; 2]) {
+    let len = ((p1[0] - p0[0]).powi(2) + (p1[1] - p0[1]).powi(2)).sqrt();
+    let n = (len / 0.003).ceil() as usize;
+    let v = [0.3 * (p1[0] - p0[0]) / len, 0.3 * (p1[1] - p0[1]) / len];
+    for k in 0..=n {
+        let t = k as f64 / n as f64;
+        let x = p0[0] + t * (p1[0] - p0[0]);
+        let z = p0[1] + t * (p1[1] - p0[1]);
+        s.advance(&tool(x, z, v[0], v[1]), 0.01);
+    }
+}
+
+#[test]
+fn removal_leaves_edge_height_and_conserves_volume() {
+    let mut s = sim_with(soil_no_inclusions("sandy-clay-loam"));
+    let a0 = s.terrain().area_above(-2.0);
+    let ze = Z0 - 0.1;
+    drag_line(&mut s, [2.5, ze], [1.0, ze]);
+    let t = s.terrain();
+    for (i, c) in t.cells().iter().enumerate() {
+        let x = t.x_of(i);
+        if (1.01..2.49).contains(&x) {
+            assert!((c.h - ze).abs() < 1e-12, "x={x} h={}", c.h);
+            assert_eq!(c.state, SoilState::Compacted);
+        }
+    }
+    let st = *s.current_pass();
+    // 1.5 m × 0.1 m × 0.45 m = 0.0675 m³ > capacity 0.04 m³: some soil was spilled ahead
+    assert!((s.fill_volume() - 0.04).abs() < 1e-12);
+    assert!(st.spilled_volume > 0.0);
+    assert!((st.removed_volume - (st.fill_volume + st.spilled_volume)).abs() < 1e-12);
+    let a1 = s.terrain().area_above(-2.0);
+    // terrain lost exactly what went into the bucket plus what sank under the heel
+    assert!(((a0 - a1) * W - (s.fill_volume() + st.spilled_side + st.sunk_volume)).abs() < 1e-9);
+    assert!((st.spilled_volume - st.spilled_ahead - st.spilled_side).abs() < 1e-12);
+    // the spilled soil lies ahead of the final edge position as loose soil
+    let ahead = t.index_of(0.95);
+    assert_eq!(t.cells()[ahead].state, SoilState::Loose);
+    assert!(t.cells()[ahead].h > Z0);
+    let stats = s.end_pass();
+    assert_eq!(s.fill_mass(), 0.0);
+    assert!(stats.fill_mass > 0.04 * 1700.0);
+    // the terrain carries over
+    assert!((s.terrain().height(1.5) - ze).abs() < 1e-12);
+}
+
+#[test]
+fn compacted_floor_gives_more_force_than_fresh_soil() {
+    let mut soil = soil_no_inclusions("sandy-clay-loam");
+    let mut a = sim_with(soil.clone());
+    soil.compaction.rate = 0.0; // same geometry, no compaction
+    let mut b = sim_with(soil);
+    for s in [&mut a, &mut b] {
+        drag_line(s, [2.0, Z0 - 0.1], [1.9, Z0 - 0.1]);
+        s.end_pass();
+    }
+    let t = tool(1.95, Z0 - 0.13, -0.3, 0.0);
+    let (fa, fb) = (a.force(&t), b.force(&t));
+    assert!(fa.fx > 1.1 * fb.fx, "compacted {} fresh {}", fa.fx, fb.fx);
+    // a second pass compacts more: κ = 1 − (1 − rate)²
+    let rate = a.terrain().soil().compaction.rate;
+    drag_line(&mut a, [2.0, Z0 - 0.1], [1.9, Z0 - 0.1]);
+    let k = a.terrain().cells()[a.terrain().index_of(1.95)].kappa;
+    assert!((k - (1.0 - (1.0 - rate).powi(2))).abs() < 1e-12);
+}
+
+#[test]
+fn heel_resists_descent_and_yields_plastically() {
+    let mut s = sim_with(soil_no_inclusions("sandy-clay-loam"));
+    drag_line(&mut s, [2.2, Z0 - 0.1], [1.8, Z0 - 0.1]);
+    // on the horizontal cut floor the heel is clear: only FEE + fill weight (downward)
+    let f = s.force(&tool(1.8, Z0 - 0.1, -0.3, 0.0));
+    assert_eq!(f.bearing, f.bearing.min(1.0));
+    // edge 2 cm below the floor behind it: heel pen = 0.02 − 0.08·tan 8° = 8.8 mm
+    let f = s.force(&tool(1.8, Z0 - 0.12, -0.3, -0.05));
+    assert!(f.bearing > 300.0, "{f:?}");
+    assert!(f.bearing <= 1.0e5 * 0.0088 + 1.0);
+    // driving the edge much deeper makes the floor yield: force saturates, floor sinks
+    let deep = s.force(&tool(1.8, Z0 - 0.3, -0.3, -0.05));
+    // elastic would be 1e5 N/m × 0.189 m = 18.9 kN; the plastic limit is ~1–3 kN
+    assert!(deep.bearing < 4000.0 && deep.bearing > 500.0, "{deep:?}");
+    let h0 = s.terrain().height(1.88);
+    s.advance(&tool(1.8, Z0 - 0.3, -0.3, -0.05), 0.01);
+    assert!(s.terrain().height(1.88) < h0 - 0.1);
+    assert!(s.current_pass().sunk_volume > 0.0);
+}
+
+#[test]
+fn stiffness_bounded_along_a_pass() {
+    let mut soil = load_preset("clay-bricks-roots").unwrap();
+    soil.inclusions.rate = 20.0;
+    let mut s = SoilSim::new(soil, &TerrainConfig::default(), BucketParams::default(), 11);
+    // entry, descent, horizontal drag, exit
+    drag_line(&mut s, [2.4, Z0 + 0.02], [2.2, Z0 - 0.15]);
+    drag_line(&mut s, [2.2, Z0 - 0.15], [1.6, Z0 - 0.2]);
+    let h = 1e-5;
+    let mut kmax: f64 = 0.0;
+    for k in 0..2000 {
+        let x = 2.5 - k as f64 * 0.0005;
+        // Reachable states only: the edge at or behind the face it cut (x ≥ 1.6 + look-
+        // ahead + a cell); ahead of the face the edge would be inside uncut soil, and
+        // just behind it the depth read crosses the face (documented exception).
+        if x < 1.62 {
+            continue;
+        }
+        for z in [Z0 - 0.05, Z0 - 0.15, Z0 - 0.19, Z0 - 0.22] {
+            let f0 = s.force(&tool(x, z, -0.3, -0.02));
+            let fx = s.force(&tool(x + h, z, -0.3, -0.02));
+            let fz = s.force(&tool(x, z + h, -0.3, -0.02));
+            for (j, d) in [fx.fx - f0.fx, fx.fz - f0.fz, fz.fx - f0.fx, fz.fz - f0.fz]
+                .iter()
+                .enumerate()
+            {
+                if d.abs() / h > kmax {
+                    kmax = d.abs() / h;
+                    println!("k={kmax:.3e} at x={x} z={z} comp={j}");
+                }
+            }
+        }
+    }
+    assert!(kmax <= 2.0e5, "max stiffness {kmax:.3e} N/m");
+}
+
+#[test]
+fn rock_resists_then_is_captured() {
+    let mut s = sim_with(soil_no_inclusions("sandy-clay-loam"));
+    let rock = Inclusion {
+        kind: InclusionType::Rock,
+        x: 1.5,
+        z: Z0 - 0.1,
+        radius: 0.05,
+        strength: 2000.0,
+        mass: 3.0,
+        status: InclusionStatus::Intact,
+    };
+    s.set_inclusions(vec![rock]);
+    let ze = Z0 - 0.1;
+    drag_line(&mut s, [1.8, ze], [1.56, ze]);
+    let before = s.force(&tool(1.56, ze, -0.3, 0.0));
+    assert!(before.inclusion_fx.abs() < 1e-9);
+    let at = s.force(&tool(1.5, ze, -0.3, 0.0));
+    assert!((at.inclusion_fx - 2000.0).abs() < 1e-9); // peak = strength at the centre
+    let half = s.force(&tool(1.525, ze, -0.3, 0.0));
+    assert!((half.inclusion_fx - 2000.0 * 0.5625).abs() < 1e-9); // (1 − 0.5²)²
+    let m0 = s.fill_mass();
+    drag_line(&mut s, [1.56, ze], [1.49, ze]);
+    assert_eq!(s.inclusions()[0].status, InclusionStatus::Captured);
+    assert!(s.fill_mass() > m0 + 3.0 - 1e-12);
+    assert_eq!(s.current_pass().rocks_captured, 1);
+    assert_eq!(s.force(&tool(1.5, ze, -0.3, 0.0)).inclusion_fx, 0.0);
+}
+
+#[test]
+fn root_stretches_then_snaps() {
+    let mut s = sim_with(soil_no_inclusions("clay-bricks-roots"));
+    let root = Inclusion {
+        kind: InclusionType::Root,
+        x: 1.5,
+        z: Z0 - 0.1,
+        radius: 0.005,
+        strength: 1000.0,
+        mass: 0.0,
+        status: InclusionStatus::Intact,
+    };
+    s.set_inclusions(vec![root]);
+    let ze = Z0 - 0.1;
+    drag_line(&mut s, [1.6, ze], [1.5, ze]);
+    let InclusionStatus::Hooked(x0) = s.inclusions()[0].status else {
+        panic!("{:?}", s.inclusions()[0].status)
+    };
+    let f = s.force(&tool(x0 - 0.01, ze, -0.3, 0.0));
+    assert!((f.inclusion_fx - ROOT_STIFFNESS * 0.01).abs() < 1e-6);
+    // snaps once k·stretch ≥ strength (stretch 2 cm for 1 kN)
+    drag_line(&mut s, [1.5, ze], [x0 - 0.025, ze]);
+    assert_eq!(s.inclusions()[0].status, InclusionStatus::Snapped);
+    assert_eq!(s.current_pass().roots_snapped, 1);
+}
+
+#[test]
+fn inclusions_are_deterministic_and_denser_with_depth() {
+    let mut field = load_preset("sandy-clay-loam").unwrap().inclusions;
+    let a = generate(&field, 0.5, 3.0, Z0, 42);
+    let b = generate(&field, 0.5, 3.0, Z0, 42);
+    let c = generate(&field, 0.5, 3.0, Z0, 43);
+    assert_eq!(a, b);
+    assert_ne!(a, c);
+    // λ(depth) = λ0(1 + k·depth), k = 4/m, D = 1.2 m: expected counts in [0, 0.6] and
+    // [0.6, 1.2] are ∝ 0.6 + 2·0.36 = 1.32 and 0.6 + 2·(1.44 − 0.36) = 2.76: ratio 2.09
+    field.rate = 200.0;
+    let v = generate(&field, 0.5, 3.0, Z0, 5);
+    let upper = v.iter().filter(|i| Z0 - i.z < 0.6).count() as f64;
+    let lower = v.len() as f64 - upper;
+    // expected total 200·2.5·4.08 = 2040
+    assert!(
+        (v.len() as f64 - 2040.0).abs() < 4.0 * 2040f64.sqrt(),
+        "{}",
+        v.len()
+    );
+    assert!(
+        (lower / upper - 2.09).abs() < 0.25,
+        "ratio {}",
+        lower / upper
+    );
+    // whole simulations are bit-identical for a seed
+    let run = |seed| {
+        let mut s = SoilSim::new(
+            load_preset("sandy-clay-loam").unwrap(),
+            &TerrainConfig::default(),
+            BucketParams::default(),
+            seed,
+        );
+        let mut out = Vec::new();
+        for k in 0..400 {
+            let t = tool(2.5 - 0.003 * k as f64, Z0 - 0.0005 * k as f64, -0.3, -0.05);
+            out.push(s.force(&t).fx.to_bits());
+            s.advance(&t, 0.01);
+        }
+        out
+    };
+    assert_eq!(run(9), run(9));
+}
+
+fn cut_sim() -> SoilSim {
+    let mut soil = load_preset("sandy-clay-loam").unwrap();
+    soil.inclusions.rate = 20.0;
+    let mut s = SoilSim::new(soil, &TerrainConfig::default(), BucketParams::default(), 3);
+    drag_line(&mut s, [2.4, Z0 + 0.02], [2.0, Z0 - 0.2]);
+    drag_line(&mut s, [2.0, Z0 - 0.2], [1.5, Z0 - 0.2]);
+    s
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+    #[test]
+    fn force_is_continuous(
+        x in 1.3f64..2.6, z in -0.85f64..-0.5, vx in -0.5f64..0.5, vz in -0.2f64..0.2,
+        rake in 0.5f64..1.8, dx in -1e-6f64..1e-6, dz in -1e-6f64..1e-6,
+        dvx in -1e-6f64..1e-6, dvz in -1e-6f64..1e-6,
+    ) {
+        thread_local!(static S: SoilSim = cut_sim());
+        S.with(|s| {
+            let a = s.force(&ToolState { tip: [x, z], tip_vel: [vx, vz], rake });
+            let b = s.force(&ToolState { tip: [x + dx, z + dz], tip_vel: [vx + dvx, vz + dvz], rake });
+            // position stiffness ≤ 2e5 N/m; velocity sensitivity ≤ F/v_reg ≲ 2e6 N·s/m
+            let bound = 2.0e5 * (dx.abs() + dz.abs()) + 2.0e6 * (dvx.abs() + dvz.abs()) + 1e-6;
+            prop_assert!((a.fx - b.fx).abs() <= bound, "fx {} -> {}", a.fx, b.fx);
+            prop_assert!((a.fz - b.fz).abs() <= bound, "fz {} -> {}", a.fz, b.fz);
+            Ok(())
+        })?;
+    }
+}

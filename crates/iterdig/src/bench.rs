@@ -1,0 +1,101 @@
+//! `iterdig bench`: speed of the plant simulation, single thread.
+//!
+//! Measures one RK4 substep, one 100 Hz control period (all substeps) and one whole
+//! default pass (open-loop F commands, encoders on), each as the median of repeated
+//! runs, and the real-time factor = simulated pass duration / wall time of a pass.
+
+use iterdig_control::{Controller, CtController};
+use iterdig_model::path::{cut_reference, CutReference};
+use iterdig_sim::plant::{control_period, rk4_step, PlantInputs, PlantState};
+use iterdig_sim::{MachineConfig, Simulator};
+use nalgebra::Vector3;
+use serde::Serialize;
+use std::hint::black_box;
+use std::time::Instant;
+
+/// Benchmark figures.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchReport {
+    /// Median wall time of one RK4 substep, ns.
+    pub substep_ns: f64,
+    /// Median wall time of one control period, ns.
+    pub control_period_ns: f64,
+    /// Median wall time of one whole pass, s.
+    pub pass_s: f64,
+    /// Simulated seconds per wall second for a whole pass.
+    pub realtime_factor: f64,
+    /// RK4 substeps per control period used.
+    pub substeps: usize,
+    /// Simulated duration of the pass, s.
+    pub pass_duration_s: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[v.len() / 2]
+}
+
+/// Runs the benchmark; `repeats` sets the number of timed repetitions.
+pub fn run(cfg: &MachineConfig, repeats: usize) -> anyhow::Result<BenchReport> {
+    let m = cfg.machine();
+    let reference: CutReference = cut_reference(&m.arm, &cfg.path)?;
+    let r = &reference.joints;
+    let dt = r.dt;
+    let substeps = cfg.simulation.substeps;
+    let h = dt / substeps as f64;
+    let mid = r.len() / 2;
+    let state = PlantState::at_rest(&m, &r.q[mid], &Vector3::zeros());
+    let inputs = PlantInputs::new(Vector3::new(0.1, -0.1, 0.05), Vector3::zeros());
+    let repeats = repeats.max(3);
+
+    let inner = 20_000;
+    let mut sub = Vec::with_capacity(repeats);
+    for _ in 0..repeats {
+        let t = Instant::now();
+        let mut s = state;
+        for _ in 0..inner {
+            s = rk4_step(&m, black_box(&s), &inputs, h);
+        }
+        black_box(s);
+        sub.push(t.elapsed().as_secs_f64() * 1e9 / inner as f64);
+    }
+    let inner_p = 4_000;
+    let mut per = Vec::with_capacity(repeats);
+    for _ in 0..repeats {
+        let t = Instant::now();
+        let mut s = state;
+        for k in 0..inner_p {
+            // Restart from the same state now and then so the arm stays in its range.
+            if k % 50 == 0 {
+                s = state;
+            }
+            s = control_period(&m, black_box(&s), &inputs, dt, substeps, 0.0)?;
+        }
+        black_box(s);
+        per.push(t.elapsed().as_secs_f64() * 1e9 / inner_p as f64);
+    }
+    let sim = Simulator {
+        machine: &m,
+        reference: &reference,
+        substeps,
+        sensors: cfg.sensors.clone(),
+    };
+    let mut ctrl = CtController::new(r, &m, &cfg.feedback)?;
+    let mut pass = Vec::with_capacity(repeats);
+    for k in 0..repeats {
+        let t = Instant::now();
+        let log = sim.run_pass(&mut ctrl as &mut dyn Controller, 1, k as u64, None, None)?;
+        black_box(&log);
+        pass.push(t.elapsed().as_secs_f64());
+    }
+    let pass_s = median(pass);
+    let duration = (r.len() - 1) as f64 * dt;
+    Ok(BenchReport {
+        substep_ns: median(sub),
+        control_period_ns: median(per),
+        pass_s,
+        realtime_factor: duration / pass_s,
+        substeps,
+        pass_duration_s: duration,
+    })
+}
