@@ -12,7 +12,7 @@ use crate::controller::{check_finite, column, Controller, Core, PassRecord};
 use crate::feedback::{clamp_command, FeedbackSettings};
 use crate::ControlError;
 use iterdig_model::signal::{
-    moving_average_centered, smooth_derivatives, DiffSettings, SAVGOL_MAX_ORDER,
+    filtfilt_lowpass, moving_average_centered, smooth_derivatives, DiffSettings, SAVGOL_MAX_ORDER,
 };
 use iterdig_model::{InverseModel, Joint3, JointTrajectory};
 use serde::{Deserialize, Serialize};
@@ -49,6 +49,14 @@ pub struct DlcSettings {
     /// learned command u_{k+1}; 0 disables it (default).
     #[serde(default)]
     pub smooth_half_width: usize,
+    /// Cutoff (Hz) of an optional zero-phase Q-filter (forward–backward 2nd-order
+    /// Butterworth, amplitude 1/2 at the cutoff) applied to the learned command each
+    /// pass, u_{k+1} ← Q·u_{k+1}. F is a rigid-body, steady-flow model: it does not
+    /// contain the hydraulic resonance, so 1 − T(F + C) of (9) is large there and an
+    /// unfiltered update amplifies the resonance pass after pass (the paper's remark
+    /// on low-pass filtering the learned signal, [13]). `None` = off (the law as printed).
+    #[serde(default)]
+    pub q_filter_hz: Option<f64>,
 }
 
 impl Default for DlcSettings {
@@ -57,6 +65,7 @@ impl Default for DlcSettings {
             diff_half_width: default_diff_half_width(),
             diff_order: default_diff_order(),
             smooth_half_width: 0,
+            q_filter_hz: None,
         }
     }
 }
@@ -78,6 +87,15 @@ impl DlcSettings {
                 value: format!("{}", self.diff_order),
                 expected: "an integer in 2..=min(10, 2·diff_half_width)",
             });
+        }
+        if let Some(f) = self.q_filter_hz {
+            if !(f.is_finite() && f > 0.0 && f < 50.0) {
+                return Err(ControlError::InvalidSetting {
+                    key: "dlc.q_filter_hz".into(),
+                    value: format!("{f}"),
+                    expected: "a cutoff in (0, 50) Hz, below the Nyquist rate of the 100 Hz loop",
+                });
+            }
         }
         Ok(())
     }
@@ -214,6 +232,14 @@ impl Controller for DlcController {
         if self.settings.smooth_half_width > 0 {
             for j in 0..3 {
                 let s = moving_average_centered(&column(&next, j), self.settings.smooth_half_width);
+                for (v, sj) in next.iter_mut().zip(s) {
+                    v[j] = sj;
+                }
+            }
+        }
+        if let Some(fc) = self.settings.q_filter_hz {
+            for j in 0..3 {
+                let s = filtfilt_lowpass(&column(&next, j), self.core.r.dt, fc);
                 for (v, sj) in next.iter_mut().zip(s) {
                     v[j] = sj;
                 }

@@ -148,7 +148,8 @@ impl Cylinder {
     /// Friction force opposing the cylinder velocity ẋ, N.
     #[inline]
     pub fn friction(&self, xd: f64) -> f64 {
-        self.viscous * xd + self.coulomb * xd / (xd * xd + self.coulomb_velocity * self.coulomb_velocity).sqrt()
+        self.viscous * xd
+            + self.coulomb * xd / (xd * xd + self.coulomb_velocity * self.coulomb_velocity).sqrt()
     }
 
     /// Flows (Q_A, Q_B) into the chambers for spool x and chamber pressures, m³/s.

@@ -73,7 +73,12 @@ impl PoseGeometry {
 }
 
 /// Recursive Newton–Euler inverse dynamics: τ = M q̈ + v + g (N·m).
-pub fn rnea(arm: &ArmModel, q: &Vector3<f64>, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Vector3<f64> {
+pub fn rnea(
+    arm: &ArmModel,
+    q: &Vector3<f64>,
+    qd: &Vector3<f64>,
+    qdd: &Vector3<f64>,
+) -> Vector3<f64> {
     rnea_with(arm, &PoseGeometry::new(arm, q), qd, qdd, arm.gravity)
 }
 
@@ -106,7 +111,10 @@ pub fn rnea_with(
     let mut n_next = 0.0;
     for i in (0..3).rev() {
         let ma = arm.mass[i] * a_com[i];
-        let n = arm.inertia_com[i] * alpha[i] + cross(geo.r_com[i], ma) + n_next + cross(geo.link[i], f_next);
+        let n = arm.inertia_com[i] * alpha[i]
+            + cross(geo.r_com[i], ma)
+            + n_next
+            + cross(geo.link[i], f_next);
         f_next += ma;
         n_next = n;
         tau[i] = n;
@@ -154,7 +162,12 @@ pub fn coriolis_centrifugal(arm: &ArmModel, q: &Vector3<f64>, qd: &Vector3<f64>)
 }
 
 /// Joint accelerations from M q̈ = τ − v − g.
-pub fn forward_dynamics(arm: &ArmModel, q: &Vector3<f64>, qd: &Vector3<f64>, tau: &Vector3<f64>) -> Vector3<f64> {
+pub fn forward_dynamics(
+    arm: &ArmModel,
+    q: &Vector3<f64>,
+    qd: &Vector3<f64>,
+    tau: &Vector3<f64>,
+) -> Vector3<f64> {
     let geo = PoseGeometry::new(arm, q);
     let bias = rnea_with(arm, &geo, qd, &Vector3::zeros(), arm.gravity);
     solve_spd(&mass_matrix_with(arm, &geo), &(tau - bias))

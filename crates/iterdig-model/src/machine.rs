@@ -82,7 +82,8 @@ impl InverseModel for MachineModel {
             let (_, arm) = c.length_and_arm(q[j]);
             let xd = arm * qd[j];
             let force = tau[j] / arm + c.friction(xd);
-            (c.command_sign() * c.steady_spool(xd, force, &self.actuators.hydraulics)).clamp(-1.0, 1.0)
+            (c.command_sign() * c.steady_spool(xd, force, &self.actuators.hydraulics))
+                .clamp(-1.0, 1.0)
         })
     }
 }

@@ -117,9 +117,23 @@ impl LinkParams {
             1e6,
             "kg·m²",
         );
-        c.closed(&format!("{prefix}.q_min_deg"), self.q_min_deg, -360.0, 360.0, "deg");
-        c.closed(&format!("{prefix}.q_max_deg"), self.q_max_deg, -360.0, 360.0, "deg");
-        if self.q_min_deg.is_finite() && self.q_max_deg.is_finite() && self.q_min_deg >= self.q_max_deg
+        c.closed(
+            &format!("{prefix}.q_min_deg"),
+            self.q_min_deg,
+            -360.0,
+            360.0,
+            "deg",
+        );
+        c.closed(
+            &format!("{prefix}.q_max_deg"),
+            self.q_max_deg,
+            -360.0,
+            360.0,
+            "deg",
+        );
+        if self.q_min_deg.is_finite()
+            && self.q_max_deg.is_finite()
+            && self.q_min_deg >= self.q_max_deg
         {
             c.push(
                 &format!("{prefix}.q_max_deg"),
@@ -163,7 +177,10 @@ impl ArmParams {
     /// Appends every non-physical value to `c`.
     pub fn validate(&self, c: &mut Checker) {
         c.open("arm.gravity", self.gravity, 0.0, 100.0, "m/s²");
-        for (name, l) in ["boom", "stick", "bucket"].iter().zip(self.links.as_array()) {
+        for (name, l) in ["boom", "stick", "bucket"]
+            .iter()
+            .zip(self.links.as_array())
+        {
             l.validate(&format!("arm.links.{name}"), c);
         }
     }
@@ -229,13 +246,31 @@ impl CylinderParams {
         }
         c.open(&format!("{prefix}.pin_a"), self.pin_a, 0.0, 10.0, "m");
         c.open(&format!("{prefix}.pin_b"), self.pin_b, 0.0, 10.0, "m");
-        c.open(&format!("{prefix}.psi0_deg"), self.psi0_deg, 0.0, 180.0, "deg");
+        c.open(
+            &format!("{prefix}.psi0_deg"),
+            self.psi0_deg,
+            0.0,
+            180.0,
+            "deg",
+        );
         if self.direction != 1.0 && self.direction != -1.0 {
             c.push(&format!("{prefix}.direction"), self.direction, "+1 or -1");
         }
         c.open(&format!("{prefix}.ratio"), self.ratio, 0.0, 5.0, "");
-        c.open(&format!("{prefix}.dead_volume"), self.dead_volume, 0.0, 0.1, "m³");
-        c.closed(&format!("{prefix}.viscous"), self.viscous, 0.0, 1e7, "N·s/m");
+        c.open(
+            &format!("{prefix}.dead_volume"),
+            self.dead_volume,
+            0.0,
+            0.1,
+            "m³",
+        );
+        c.closed(
+            &format!("{prefix}.viscous"),
+            self.viscous,
+            0.0,
+            1e7,
+            "N·s/m",
+        );
         c.closed(&format!("{prefix}.coulomb"), self.coulomb, 0.0, 1e6, "N");
         c.open(
             &format!("{prefix}.coulomb_velocity"),
@@ -244,7 +279,13 @@ impl CylinderParams {
             1.0,
             "m/s",
         );
-        c.open(&format!("{prefix}.valve_gain"), self.valve_gain, 0.0, 1e-3, "m³/(s·√Pa)");
+        c.open(
+            &format!("{prefix}.valve_gain"),
+            self.valve_gain,
+            0.0,
+            1e-3,
+            "m³/(s·√Pa)",
+        );
     }
 }
 
@@ -312,7 +353,13 @@ impl HydraulicParams {
             },
             "Pa (at most half the supply pressure)",
         );
-        c.open("hydraulics.bulk_modulus", self.bulk_modulus, 1e6, 1e10, "Pa");
+        c.open(
+            "hydraulics.bulk_modulus",
+            self.bulk_modulus,
+            1e6,
+            1e10,
+            "Pa",
+        );
         c.open(
             "hydraulics.laminar_pressure",
             self.laminar_pressure,
@@ -327,8 +374,20 @@ impl HydraulicParams {
             1.0,
             "s",
         );
-        c.closed("hydraulics.stop_stiffness", self.stop_stiffness, 0.0, 1e9, "N/m");
-        c.closed("hydraulics.stop_damping", self.stop_damping, 0.0, 1e8, "N·s/m");
+        c.closed(
+            "hydraulics.stop_stiffness",
+            self.stop_stiffness,
+            0.0,
+            1e9,
+            "N/m",
+        );
+        c.closed(
+            "hydraulics.stop_damping",
+            self.stop_damping,
+            0.0,
+            1e8,
+            "N·s/m",
+        );
         c.closed("hydraulics.stop_margin", self.stop_margin, 0.0, 1.0, "m");
         for (name, cyl) in ["boom", "stick", "bucket"]
             .iter()

@@ -64,7 +64,11 @@ impl CutPathParams {
         c.open("path.x_start", self.x_start, 0.0, 20.0, "m");
         c.open("path.x_end", self.x_end, 0.0, 20.0, "m");
         if self.x_end.is_finite() && self.x_start.is_finite() && self.x_end >= self.x_start {
-            c.push("path.x_end", self.x_end, &format!("< x_start = {} m", self.x_start));
+            c.push(
+                "path.x_end",
+                self.x_end,
+                &format!("< x_start = {} m", self.x_start),
+            );
         }
         c.open("path.entry_length", self.entry_length, 0.0, 20.0, "m");
         c.open("path.exit_length", self.exit_length, 0.0, 20.0, "m");
@@ -87,7 +91,13 @@ impl CutPathParams {
             c.closed(k, v, -360.0, 360.0, "deg");
         }
         c.closed("path.duration", self.duration, 0.5, 600.0, "s");
-        c.closed("path.sample_rate_hz", self.sample_rate_hz, 10.0, 10000.0, "Hz");
+        c.closed(
+            "path.sample_rate_hz",
+            self.sample_rate_hz,
+            10.0,
+            10000.0,
+            "Hz",
+        );
     }
 }
 
@@ -115,10 +125,14 @@ impl CutPathParams {
         let (so, dso, _) = smoothstep((self.x_end + self.exit_length - x) / self.exit_length);
         let span = (self.x_start - self.entry_length) - (self.x_end + self.exit_length);
         let lin_t = ((self.x_start - self.entry_length - x) / span).clamp(0.0, 1.0);
-        let dlin = if (0.0..1.0).contains(&lin_t) && span > 0.0 { -1.0 / span } else { 0.0 };
+        let dlin = if (0.0..1.0).contains(&lin_t) && span > 0.0 {
+            -1.0 / span
+        } else {
+            0.0
+        };
         let value = a + (b - a) * si + (c - b) * lin_t + (d - c) * so;
-        let slope = -(b - a) * dsi / self.entry_length + (c - b) * dlin
-            - (d - c) * dso / self.exit_length;
+        let slope =
+            -(b - a) * dsi / self.entry_length + (c - b) * dlin - (d - c) * dso / self.exit_length;
         (value, slope)
     }
 

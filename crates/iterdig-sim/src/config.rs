@@ -5,9 +5,9 @@
 //! TOML and non-physical values are all rejected with one message naming the file,
 //! the line, the key, the value and the expected range.
 
+use iterdig_control::FeedbackSettings;
 use iterdig_model::params::{ArmParams, Checker, HydraulicParams, ParamIssue};
 use iterdig_model::path::CutPathParams;
-use iterdig_control::FeedbackSettings;
 use iterdig_model::MachineModel;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -127,8 +127,20 @@ impl MachineConfig {
         self.arm.validate(&mut c);
         self.hydraulics.validate(&mut c);
         for j in 0..3 {
-            c.closed(&format!("feedback.kp[{j}]"), self.feedback.kp[j], 0.0, 1e3, "cmd/rad");
-            c.closed(&format!("feedback.kd[{j}]"), self.feedback.kd[j], 0.0, 1e3, "cmd·s/rad");
+            c.closed(
+                &format!("feedback.kp[{j}]"),
+                self.feedback.kp[j],
+                0.0,
+                1e3,
+                "cmd/rad",
+            );
+            c.closed(
+                &format!("feedback.kd[{j}]"),
+                self.feedback.kd[j],
+                0.0,
+                1e3,
+                "cmd·s/rad",
+            );
         }
         c.open(
             "feedback.velocity_filter_hz",
@@ -137,10 +149,20 @@ impl MachineConfig {
             50.0,
             "Hz (below the 50 Hz Nyquist rate of the 100 Hz loop)",
         );
-        c.closed("sensors.resolution", self.sensors.resolution, 0.0, 0.1, "rad");
+        c.closed(
+            "sensors.resolution",
+            self.sensors.resolution,
+            0.0,
+            0.1,
+            "rad",
+        );
         c.closed("sensors.noise_std", self.sensors.noise_std, 0.0, 0.1, "rad");
         if !(1..=1000).contains(&self.simulation.substeps) {
-            c.push("simulation.substeps", self.simulation.substeps, "in [1, 1000]");
+            c.push(
+                "simulation.substeps",
+                self.simulation.substeps,
+                "in [1, 1000]",
+            );
         }
         self.path.validate(&mut c);
         c.issues
@@ -169,7 +191,10 @@ pub fn line_of_key(text: &str, dotted: &str) -> Option<usize> {
     for (n, raw) in text.lines().enumerate() {
         let line = raw.split('#').next().unwrap_or("").trim();
         if line.starts_with('[') {
-            current = line.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+            current = line
+                .trim_matches(|c| c == '[' || c == ']')
+                .trim()
+                .to_string();
             continue;
         }
         if let Some((k, _)) = line.split_once('=') {

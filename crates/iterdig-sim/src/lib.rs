@@ -9,6 +9,7 @@ pub mod config;
 pub mod pass;
 pub mod plant;
 pub mod sensors;
+pub mod soil_env;
 
 pub use config::MachineConfig;
 pub use pass::{Environment, PassLog, Simulator, ToolKinematics};

@@ -8,7 +8,9 @@
 //! plant advances one period. The soil force is re-evaluated at the start of every
 //! RK4 substep and held over it; its terrain is advanced once per period.
 
-use crate::plant::{control_period, rk4_step, check_finite, NonFiniteState, PlantInputs, PlantState};
+use crate::plant::{
+    check_finite, control_period, rk4_step, NonFiniteState, PlantInputs, PlantState,
+};
 use crate::sensors::Encoders;
 use iterdig_control::Controller;
 use iterdig_model::kinematics::{forward_kinematics, tip_jacobian, Point2};
@@ -91,7 +93,9 @@ pub enum PassError {
         source: NonFiniteState,
     },
     /// The disturbance does not match the reference.
-    #[error("pass {pass}: the disturbance has {found} samples but the reference path has {expected}")]
+    #[error(
+        "pass {pass}: the disturbance has {found} samples but the reference path has {expected}"
+    )]
     DisturbanceLength {
         /// Pass number.
         pass: usize,
@@ -142,7 +146,9 @@ impl<'a> Simulator<'a> {
         let h = dt / self.substeps as f64;
         let mut encoders = Encoders::new(&self.sensors, noise_stream);
         let tool0 = ToolKinematics::of(m, &r.q[0], &Vector3::zeros());
-        let f0 = env.as_ref().map_or(Vector2::zeros(), |e| e.tool_force(&tool0));
+        let f0 = env
+            .as_ref()
+            .map_or(Vector2::zeros(), |e| e.tool_force(&tool0));
         let mut state = PlantState::at_rest(m, &r.q[0], &tip_force_torques(m, &r.q[0], &f0));
         let mut log = PassLog {
             pass,
@@ -159,7 +165,9 @@ impl<'a> Simulator<'a> {
             let y = encoders.measure(&state.q);
             let u = controller.tick(i, &y);
             let tool = ToolKinematics::of(m, &state.q, &state.qd);
-            let force = env.as_ref().map_or(Vector2::zeros(), |e| e.tool_force(&tool));
+            let force = env
+                .as_ref()
+                .map_or(Vector2::zeros(), |e| e.tool_force(&tool));
             log.q.push(state.q);
             log.qd.push(state.qd);
             log.q_meas.push(y);

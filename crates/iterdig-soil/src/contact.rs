@@ -24,7 +24,8 @@ use serde::{Deserialize, Serialize};
 pub struct BucketParams {
     /// Cutting width w (m).
     pub width: f64,
-    /// Rated (heaped) capacity C (m³ of in-situ soil).
+    /// Rated (heaped) capacity C (m³ of LOOSE soil, SAE J296 / ISO 7451): the bucket
+    /// holds at most C·ρ_loose of soil (rocks take their solid volume).
     pub capacity: f64,
     /// Depth of cut is read this far ahead of the edge, in −x (m); ≥ 2 cells.
     pub lookahead: f64,
@@ -45,11 +46,18 @@ pub struct BucketParams {
     pub bearing_length: f64,
     /// Elastic stiffness of the floor under the heel (N/m), ≤ 1.2e5.
     pub floor_stiffness: f64,
-    /// Length ahead of the edge over which spilled soil is deposited (m).
+    /// Length behind the heel over which soil sliding off the heap (over the side
+    /// plates) falls back into the trench (m).
     pub spill_length: f64,
-    /// Fraction of the overflow left ahead of the edge in the section (the rest
-    /// spills over the side plates, out of the section).
+    /// Ignored (kept for file compatibility). Formerly the fraction of the overflow kept
+    /// in the section; now all overflow stays in the section (docs/soil.md §3).
     pub spill_ahead: f64,
+    /// Height of the heap a full bucket can push ahead of its lip (m): the heap's
+    /// section is bounded by H²/(2·tan φ_loose) (angle of repose); the rest slides off.
+    pub heap_height: f64,
+    /// Length of the bucket from the edge to its back (m): soil sliding off the heap
+    /// falls into the trench behind it.
+    pub bucket_length: f64,
 }
 
 impl Default for BucketParams {
@@ -69,6 +77,8 @@ impl Default for BucketParams {
             floor_stiffness: 1.0e5,
             spill_length: 0.15,
             spill_ahead: 0.25,
+            heap_height: 0.30,
+            bucket_length: 0.30,
         }
     }
 }
@@ -108,23 +118,41 @@ pub struct ToolForce {
     pub beta: f64,
     /// Surcharge q (Pa).
     pub surcharge: f64,
+    /// Resistance of the heap pushed ahead of a full bucket (x, N).
+    pub heap_fx: f64,
+    /// Mass of that heap (kg).
+    pub heap_mass: f64,
 }
 
-/// Per-pass bookkeeping (volumes in m³).
+/// Per-pass bookkeeping (volumes in m³; "loose" volumes = mass/ρ_loose).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct PassStats {
     pub pass: u32,
-    /// Soil cut by the edge (includes soil re-cut after being spilled).
+    /// Soil cut by the edge, in-situ volume (includes soil re-cut after being spilled).
     pub removed_volume: f64,
-    /// Soil that went into the bucket (dumped at end_pass).
+    /// Loose volume of the soil that went into the bucket (dumped at end_pass), ≤ C.
     pub fill_volume: f64,
-    /// Soil that did not fit: spilled_ahead (left ahead of the edge as loose soil,
-    /// in the section) + spilled_side (over the side plates, out of the section).
+    /// Loose volume of the soil that did not fit: spilled_ahead (pushed ahead of the
+    /// full bucket as a heap and left in the trench where it slumped) + spilled_side
+    /// (slid off the heap over the side plates, fell back into the trench behind the
+    /// bucket). All of it stays in the section as loose soil.
     pub spilled_volume: f64,
     pub spilled_ahead: f64,
     pub spilled_side: f64,
-    /// Floor lowered by plastic yield under the heel (densification, no removal).
+    /// Floor lowered by plastic yield under the heel (densification + lateral flow,
+    /// mass conserved).
     pub sunk_volume: f64,
+    /// Loose volume heaved up next to the heel by lateral flow.
+    pub heave_volume: f64,
+    /// Settlement volume of the floor by compaction (densification, mass conserved).
+    pub settlement_volume: f64,
+    /// Mass of soil cut by the edge (kg).
+    pub removed_mass: f64,
+    /// Soil mass dumped with the bucket (kg) — the only soil leaving the section.
+    pub fill_soil_mass: f64,
+    /// Largest heap pushed ahead of the full bucket (kg).
+    pub heap_mass_max: f64,
+    /// Mass in the bucket including captured rocks (kg).
     pub fill_mass: f64,
     pub rocks_captured: u32,
     pub roots_snapped: u32,
@@ -143,6 +171,10 @@ pub struct SoilSim {
     reach: f64,
     fill_volume: f64,
     fill_mass: f64,
+    /// Soil (not rock) mass in the bucket (kg).
+    soil_mass: f64,
+    /// Heap pushed ahead of the lip of a full bucket (kg of loose soil).
+    heap_mass: f64,
     pass: u32,
     last_tip: Option<[f64; 2]>,
     current: PassStats,
@@ -160,12 +192,6 @@ pub fn softplus(x: f64, eps: f64) -> f64 {
     } else {
         eps * u.exp().ln_1p()
     }
-}
-
-/// Tent weight of element k of m (0 at both ends, peak in the middle).
-fn tent(k: usize, m: usize) -> f64 {
-    let u = (k as f64 + 0.5) / m as f64;
-    1.0 - (2.0 * u - 1.0).abs()
 }
 
 impl SoilSim {
@@ -192,6 +218,8 @@ impl SoilSim {
             reach: 0.0,
             fill_volume: 0.0,
             fill_mass: 0.0,
+            soil_mass: 0.0,
+            heap_mass: 0.0,
             pass: 0,
             last_tip: None,
             current: PassStats::default(),
@@ -232,8 +260,17 @@ impl SoilSim {
         self.reach = self.r_max + stretch + 0.01;
         self.inclusions = v;
     }
+    /// Loose volume occupied in the bucket (soil mass/ρ_loose + rock volume), ≤ C.
     pub fn fill_volume(&self) -> f64 {
         self.fill_volume
+    }
+    /// Soil (without rocks) mass in the bucket (kg).
+    pub fn fill_soil_mass(&self) -> f64 {
+        self.soil_mass
+    }
+    /// Mass of the heap pushed ahead of the full bucket (kg); stays in the section.
+    pub fn heap_mass(&self) -> f64 {
+        self.heap_mass
     }
     pub fn fill_mass(&self) -> f64 {
         self.fill_mass
@@ -251,11 +288,34 @@ impl SoilSim {
         &self.history
     }
 
-    /// Surcharge on the failure wedge from the fill: q = m·g/(w·C^{1/3}) (Pa).
+    /// Surcharge on the failure wedge from the fill, q = m·g/(w·C^{1/3}), plus the heap
+    /// ahead of the lip: a triangle at the loose angle of repose of section A = m/(ρ_l·w)
+    /// and height h = √(2·A·tan φ_l), mean pressure ρ_l·g·h/2 (Pa).
     #[inline]
     fn surcharge(&self) -> f64 {
         let b = &self.bucket;
-        self.fill_mass * G / (b.width * b.capacity.max(1e-6).cbrt())
+        let q_fill = self.fill_mass * G / (b.width * b.capacity.max(1e-6).cbrt());
+        q_fill + self.heap_pressure()
+    }
+
+    /// Mean pressure of the heap on the soil ahead (Pa).
+    #[inline]
+    fn heap_pressure(&self) -> f64 {
+        if self.heap_mass <= 0.0 {
+            return 0.0;
+        }
+        let l = &self.terrain.soil.loose;
+        let a = self.heap_mass / (l.density * self.bucket.width);
+        let h = (2.0 * a * l.phi.tan()).sqrt();
+        0.5 * l.density * G * h
+    }
+
+    /// Largest heap section a full bucket can push (m² per width): H²/(2·tan φ_l).
+    #[inline]
+    fn heap_max_mass(&self) -> f64 {
+        let l = &self.terrain.soil.loose;
+        let hh = self.bucket.heap_height.max(0.0);
+        hh * hh / (2.0 * l.phi.tan().max(1e-3)) * self.bucket.width * l.density
     }
 
     /// Heel geometry: (x_heel, penetration below the floor (m, may be < 0)).
@@ -302,6 +362,7 @@ impl SoilSim {
         let [vx, _vz] = tool.tip_vel;
         let mut out = ToolForce {
             fill_mass: self.fill_mass,
+            heap_mass: self.heap_mass,
             ..ToolForce::default()
         };
 
@@ -322,6 +383,11 @@ impl SoilSim {
             out.cut_fx = f * sn; // resists motion toward −x
             out.cut_fz = -f * cs; // McKyes V > 0 pulls the tool down
             out.beta = beta;
+        }
+        // --- heap pushed ahead of a full bucket (bulldozing): its weight slides on the
+        // soil ahead with the loose soil's internal friction, only while dragging.
+        if self.heap_mass > 0.0 && drag > 0.0 {
+            out.heap_fx = self.heap_mass * G * self.terrain.soil.loose.phi.tan() * drag;
         }
 
         // --- heel bearing on the floor -------------------------------------------
@@ -367,7 +433,7 @@ impl SoilSim {
         }
 
         out.fill_weight = self.fill_mass * G;
-        out.fx = out.cut_fx + out.bearing_fx + out.inclusion_fx;
+        out.fx = out.cut_fx + out.heap_fx + out.bearing_fx + out.inclusion_fx;
         out.fz = out.cut_fz + out.bearing + out.inclusion_fz - out.fill_weight;
         out
     }
@@ -392,6 +458,7 @@ impl SoilSim {
         let itip = self.terrain.index_of(x);
         let mut vol = 0.0;
         let mut mass = 0.0;
+        let mut settle = 0.0;
         for i in i0..=i1 {
             let xc = self.terrain.x_of(i);
             if i != itip && (xc < xa || xc > xb) {
@@ -402,41 +469,55 @@ impl SoilSim {
             } else {
                 z
             };
-            let h_before = self.terrain.cells[i].h;
-            if h_before > ze {
-                let rho = self.terrain.cell_strength(i, h_before - ze).density;
-                let dz = self.terrain.cut_cell(i, ze);
+            if self.terrain.cells[i].h > ze {
+                let (dz, dm) = self.terrain.cut_cell(i, ze);
                 vol += dz * dx * b.width;
-                mass += dz * dx * b.width * rho;
+                mass += dm * dx * b.width;
             }
             if self.terrain.cells[i].h >= ze - 2.0 * b.contact_eps {
-                self.terrain.compact_cell(i, self.pass);
+                settle += self.terrain.compact_cell(i, self.pass) * dx * b.width;
             }
         }
+        self.current.settlement_volume += settle;
+        let rho_l = self.terrain.soil.loose.density;
         if vol > 0.0 {
             self.current.removed_volume += vol;
-            let room = (b.capacity - self.fill_volume).max(0.0);
-            let into = vol.min(room);
-            let spill = vol - into;
-            let rho = mass / vol;
-            self.fill_volume += into;
-            self.fill_mass += into * rho;
-            self.current.fill_volume += into;
-            if spill > 0.0 {
-                self.current.spilled_volume += spill;
-                let ahead = spill * b.spill_ahead.clamp(0.0, 1.0);
-                self.current.spilled_side += spill - ahead;
-                self.current.spilled_ahead += ahead;
-                // Spread as loose soil over [x − lookahead − spill_length, x − lookahead]
-                // with tent-shaped weights (no steps in the profile).
-                let j1 = self.terrain.index_of(x - b.lookahead);
-                let j0 = self.terrain.index_of(x - b.lookahead - b.spill_length);
-                let m = j1 - j0 + 1;
-                let wsum: f64 = (0..m).map(|k| tent(k, m)).sum();
-                for k in 0..m {
-                    let dz = ahead * tent(k, m) / (wsum * b.width * dx);
-                    self.terrain.deposit_cell(j0 + k, dz);
+            self.current.removed_mass += mass;
+            // 1. into the bucket, up to its (loose) capacity
+            let room = (b.capacity - self.fill_volume).max(0.0) * rho_l;
+            let into = mass.min(room);
+            self.fill_volume += into / rho_l;
+            self.fill_mass += into;
+            self.soil_mass += into;
+            self.current.fill_volume += into / rho_l;
+            // 2. the rest heaps up ahead of the lip of the full bucket (bulldozing) ...
+            let over = mass - into;
+            if over > 0.0 {
+                self.current.spilled_volume += over / rho_l;
+                let heap_room = (self.heap_max_mass() - self.heap_mass).max(0.0);
+                let to_heap = over.min(heap_room);
+                self.heap_mass += to_heap;
+                // 3. ... and what the heap cannot hold slides off at the angle of repose,
+                // over the side plates, and falls back into the trench behind the bucket
+                // as loose soil (it must be cut again on the next pass).
+                let off = over - to_heap;
+                if off > 0.0 {
+                    self.current.spilled_side += off / rho_l;
+                    let j0 = self.terrain.index_of(x + b.bucket_length);
+                    let j1 = self
+                        .terrain
+                        .index_of(x + b.bucket_length + b.spill_length.max(dx));
+                    self.terrain.deposit_mass(j0, j1, off / b.width, true);
                 }
+                self.current.heap_mass_max = self.current.heap_mass_max.max(self.heap_mass);
+            }
+        }
+        // The heap rests on the cut face ahead; once the edge no longer cuts (it has
+        // risen out of the soil) the heap slumps onto the terrain ahead of the lip.
+        if self.heap_mass > 0.0 {
+            let d_now = self.terrain.height(x - b.lookahead) - z;
+            if d_now < 0.01 {
+                self.dump_heap(x);
             }
         }
 
@@ -452,16 +533,45 @@ impl SoilSim {
                 f64::INFINITY
             };
             if pen > pen_el {
-                let sink = pen - pen_el;
+                // each cell of the patch is pressed down to the heel level (+ elastic part)
+                let z_floor = self.terrain.height(xh) - pen + pen_el;
                 let j0 = self.terrain.index_of(xh - 0.5 * b.bearing_length);
                 let j1 = self
                     .terrain
                     .index_of(xh + 0.5 * b.bearing_length)
                     .min(n - 1);
+                let mut displaced = 0.0;
                 for j in j0..=j1 {
-                    self.terrain.sink_cell(j, sink);
-                    self.terrain.compact_cell(j, self.pass);
-                    self.current.sunk_volume += sink * dx * b.width;
+                    let s0 = self.terrain.compact_cell(j, self.pass);
+                    self.current.settlement_volume += s0 * dx * b.width;
+                    let sink = self.terrain.cells[j].h - z_floor;
+                    if sink > 0.0 {
+                        displaced += self.terrain.sink_cell(j, sink) * dx;
+                        self.current.sunk_volume += sink * dx * b.width;
+                    }
+                }
+                // lateral flow: the displaced soil heaves up on both sides of the patch
+                if displaced > 0.0 {
+                    let m = ((j1 - j0 + 1) as f64 * dx).max(b.bearing_length);
+                    let nb = (m / dx).ceil() as usize;
+                    let before = j0.saturating_sub(nb);
+                    let after = (j1 + nb).min(n - 1);
+                    if j0 > 0 {
+                        self.terrain.deposit_mass(before, j0 - 1, 0.5 * displaced, false);
+                    }
+                    if j1 + 1 < n {
+                        self.terrain.deposit_mass(j1 + 1, after, 0.5 * displaced, false);
+                    }
+                    if j0 == 0 || j1 + 1 >= n {
+                        // at a domain end put the share on the other side
+                        let (a0, a1) = if j0 == 0 {
+                            (j1 + 1, after)
+                        } else {
+                            (before, j0 - 1)
+                        };
+                        self.terrain.deposit_mass(a0, a1, 0.5 * displaced, false);
+                    }
+                    self.current.heave_volume += displaced * b.width / rho_l;
                 }
             }
         }
@@ -482,6 +592,7 @@ impl SoilSim {
                     // Pushed past its centre (dislodged) or lying in the chip above the edge.
                     if x <= inc.x && wz < 1.0 {
                         self.fill_mass += inc.mass;
+                        self.fill_volume += 4.0 / 3.0 * std::f64::consts::PI * inc.radius.powi(3);
                         self.current.rocks_captured += 1;
                         InclusionStatus::Captured
                     } else {
@@ -516,15 +627,36 @@ impl SoilSim {
         self.last_tip = Some([x, z]);
     }
 
+    /// The heap ahead of the lip slumps onto the terrain ahead of the edge at x (loose,
+    /// tent over the heap's base length h/tan φ_l, at least 5 cm).
+    fn dump_heap(&mut self, x: f64) {
+        let b = self.bucket;
+        let l = self.terrain.soil.loose;
+        let a = self.heap_mass / (l.density * b.width);
+        let base = ((2.0 * a * l.phi.tan()).sqrt() / l.phi.tan().max(1e-3)).max(0.05);
+        let j1 = self.terrain.index_of(x - b.lookahead);
+        let j0 = self.terrain.index_of(x - b.lookahead - base);
+        self.terrain.deposit_mass(j0, j1, self.heap_mass / b.width, true);
+        self.current.spilled_ahead += self.heap_mass / l.density;
+        self.heap_mass = 0.0;
+    }
+
     /// Ends the pass: the bucket is emptied (dumped outside the cut), hooked roots are
     /// released, statistics are archived and returned. The terrain carries over.
     pub fn end_pass(&mut self) -> PassStats {
+        if self.heap_mass > 0.0 {
+            let x = self.last_tip.map_or(self.terrain.x_of(0), |t| t[0]);
+            self.dump_heap(x);
+        }
         let mut st = self.current;
         st.pass = self.pass;
         st.fill_mass = self.fill_mass;
+        st.fill_soil_mass = self.soil_mass;
+        st.fill_volume = self.fill_volume;
         self.history.push(st);
         self.fill_volume = 0.0;
         self.fill_mass = 0.0;
+        self.soil_mass = 0.0;
         self.last_tip = None;
         self.pass += 1;
         self.current = PassStats::default();

@@ -11,17 +11,21 @@ pub enum SoilState {
     Compacted,
 }
 
-/// One terrain cell.
+/// One terrain cell: from the top, a loose layer (thickness `loose`, density and
+/// strength of the `loose` soil), a compacted layer (thickness `layer`, level `kappa`)
+/// and undisturbed soil below. Either layer may be absent (thickness 0).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cell {
     /// Surface height (m).
     pub h: f64,
-    /// State of the top layer.
+    /// State of the top-most layer present (derived from `loose` and `layer`).
     pub state: SoilState,
-    /// Thickness of the top (loose or compacted) layer (m); 0 for undisturbed.
+    /// Thickness of the compacted layer (m); 0 if none.
     pub layer: f64,
-    /// Compaction level κ ∈ [0, 1] of a compacted layer.
+    /// Compaction level κ ∈ [0, 1] of the compacted layer.
     pub kappa: f64,
+    /// Thickness of loose (spilled, re-deposited) soil on top (m); 0 if none.
+    pub loose: f64,
     /// Pass number in which the cell was last compacted (compaction counts once per pass).
     pub(crate) pass_mark: u32,
 }
@@ -84,6 +88,7 @@ impl Terrain {
                     state: SoilState::Undisturbed,
                     layer: 0.0,
                     kappa: 0.0,
+                    loose: 0.0,
                     pass_mark: u32::MAX,
                 };
                 n
@@ -149,19 +154,28 @@ impl Terrain {
         self.cells[i].h + t * (self.cells[i + 1].h - self.cells[i].h)
     }
 
-    /// Strength of cell `i` averaged over a cut of depth `d` from its surface: the top
-    /// layer (loose or compacted) weighs min(layer, d)/d, undisturbed soil the rest.
+    /// Strength of cell `i` averaged over a cut of depth `d` from its surface: the loose
+    /// layer weighs min(loose, d)/d, the compacted layer the next min(layer, d − loose)/d,
+    /// undisturbed soil the rest.
     #[inline]
     pub fn cell_strength(&self, i: usize, d: f64) -> SoilStrength {
         let c = &self.cells[i];
-        let top = match c.state {
-            SoilState::Undisturbed => return self.soil.undisturbed,
-            SoilState::Loose => self.soil.loose,
-            SoilState::Compacted => self.soil.compacted(c.kappa),
-        };
+        if c.loose <= 0.0 && c.layer <= 0.0 {
+            return self.soil.undisturbed;
+        }
         let d = d.max(1e-3);
-        let f = (c.layer.min(d) / d).clamp(0.0, 1.0);
-        self.soil.undisturbed.lerp(&top, f)
+        let wl = c.loose.min(d);
+        let wc = c.layer.min(d - wl).max(0.0);
+        let u = &self.soil.undisturbed;
+        let mut s = if wc > 0.0 {
+            u.lerp(&self.soil.compacted(c.kappa), wc / (d - wl).max(1e-12))
+        } else {
+            *u
+        };
+        if wl > 0.0 {
+            s = s.lerp(&self.soil.loose, wl / d);
+        }
+        s
     }
 
     /// Strength at x for a cut of depth d (interpolated between cells: continuous in x).
@@ -183,6 +197,30 @@ impl Terrain {
         self.cells.iter().map(|c| (c.h - z_ref) * self.dx).sum()
     }
 
+    /// Density of the compacted layer at level κ (kg/m³).
+    #[inline]
+    fn rho_c(&self, kappa: f64) -> f64 {
+        self.soil.undisturbed.density + kappa * self.soil.compaction.density_gain
+    }
+
+    /// Mass of the soil column of cell `i` above `z_ref` per unit plan area (kg/m²):
+    /// ρ_loose·loose + ρ_c(κ)·layer + ρ_undisturbed·(rest down to z_ref).
+    pub fn column_mass(&self, i: usize, z_ref: f64) -> f64 {
+        let c = &self.cells[i];
+        let rest = c.h - c.loose - c.layer - z_ref;
+        self.soil.loose.density * c.loose
+            + self.rho_c(c.kappa) * c.layer
+            + self.soil.undisturbed.density * rest
+    }
+
+    /// Soil mass above `z_ref` per metre of section width (kg/m): Σ column_mass·dx.
+    /// The material-conservation check of docs/soil.md §3.
+    pub fn mass_above(&self, z_ref: f64) -> f64 {
+        (0..self.cells.len())
+            .map(|i| self.column_mass(i, z_ref) * self.dx)
+            .sum()
+    }
+
     /// Serialisable profile (x, height, state) for logs.
     pub fn snapshot(&self) -> Vec<ProfilePoint> {
         self.cells
@@ -197,45 +235,79 @@ impl Terrain {
             .collect()
     }
 
-    /// Removes soil of cell `i` above `z` (m of height removed).
-    pub(crate) fn cut_cell(&mut self, i: usize, z: f64) -> f64 {
+    fn restate(c: &mut Cell) {
+        if c.loose < 1e-12 {
+            c.loose = 0.0;
+        }
+        if c.layer < 1e-12 {
+            c.layer = 0.0;
+            c.kappa = 0.0;
+        }
+        c.state = if c.loose > 0.0 {
+            SoilState::Loose
+        } else if c.layer > 0.0 {
+            SoilState::Compacted
+        } else {
+            SoilState::Undisturbed
+        };
+    }
+
+    /// Removes soil of cell `i` above `z`, top layers first. Returns (m of height
+    /// removed, mass removed per unit plan area kg/m²).
+    pub(crate) fn cut_cell(&mut self, i: usize, z: f64) -> (f64, f64) {
+        let rho_l = self.soil.loose.density;
+        let rho_u = self.soil.undisturbed.density;
+        let rho_c = self.rho_c(self.cells[i].kappa);
         let c = &mut self.cells[i];
         let dz = c.h - z;
         if dz <= 0.0 {
-            return 0.0;
+            return (0.0, 0.0);
         }
         c.h = z;
-        if c.state != SoilState::Undisturbed {
-            c.layer -= dz;
-            if c.layer <= 0.0 {
-                c.layer = 0.0;
-                c.kappa = 0.0;
-                c.state = SoilState::Undisturbed;
-            }
-        }
-        dz
+        let from_l = dz.min(c.loose);
+        c.loose -= from_l;
+        let from_c = (dz - from_l).min(c.layer);
+        c.layer -= from_c;
+        let from_u = dz - from_l - from_c;
+        Self::restate(c);
+        (dz, rho_l * from_l + rho_c * from_c + rho_u * from_u)
     }
 
-    /// Compacts cell `i` once per pass: κ ← κ + rate·(1 − κ), compacted layer thickness.
-    pub(crate) fn compact_cell(&mut self, i: usize, pass: u32) {
-        let comp = self.soil.compaction;
-        let c = &mut self.cells[i];
-        if c.pass_mark == pass {
-            return;
+    /// Compacts cell `i` once per pass (the bucket bottom sliding over it / pressed by
+    /// the heel). The loose soil, the compacted layer and undisturbed soil down to
+    /// `compaction.layer` form one compacted layer of level κ' = κ̄ + rate·(1 − κ̄)
+    /// (κ̄ the thickness-weighted level, loose and undisturbed counting 0) and density
+    /// ρ_u + κ'·Δρ; its mass is conserved, so the surface settles. Returns the settlement (m).
+    pub(crate) fn compact_cell(&mut self, i: usize, pass: u32) -> f64 {
+        if self.cells[i].pass_mark == pass {
+            return 0.0;
         }
+        let comp = self.soil.compaction;
+        let rho_l = self.soil.loose.density;
+        let rho_u = self.soil.undisturbed.density;
+        let c0 = self.cells[i];
+        let rho_c0 = self.rho_c(c0.kappa);
+        let t = (c0.loose + c0.layer).max(comp.layer);
+        if t <= 0.0 {
+            self.cells[i].pass_mark = pass;
+            return 0.0;
+        }
+        let m = rho_l * c0.loose + rho_c0 * c0.layer + rho_u * (t - c0.loose - c0.layer);
+        let kbar = c0.kappa * c0.layer / t;
+        let mut k = kbar + comp.rate * (1.0 - kbar);
+        if comp.density_gain > 0.0 {
+            // never heave: the new layer is at least as dense as the material it replaces
+            k = k.max(((m / t - rho_u) / comp.density_gain).min(1.0));
+        }
+        let t_new = (m / self.rho_c(k)).min(t);
+        let c = &mut self.cells[i];
         c.pass_mark = pass;
-        let k0 = if c.state == SoilState::Compacted {
-            c.kappa
-        } else {
-            0.0
-        };
-        c.kappa = k0 + comp.rate * (1.0 - k0);
-        c.layer = if c.state == SoilState::Compacted {
-            c.layer.max(comp.layer)
-        } else {
-            comp.layer
-        };
-        c.state = SoilState::Compacted;
+        c.h -= t - t_new;
+        c.loose = 0.0;
+        c.layer = t_new;
+        c.kappa = k;
+        Self::restate(c);
+        t - t_new
     }
 
     /// Deposits `dz` of loose soil on cell `i`.
@@ -245,19 +317,115 @@ impl Terrain {
         }
         let c = &mut self.cells[i];
         c.h += dz;
-        if c.state == SoilState::Loose {
-            c.layer += dz;
-        } else {
-            c.state = SoilState::Loose;
-            c.layer = dz;
-            c.kappa = 0.0;
+        c.loose += dz;
+        Self::restate(c);
+    }
+
+    /// Deposits loose soil of mass `m` (kg per metre of width) over cells j0..=j1 with
+    /// tent-shaped weights (no steps in the profile); with `relax`, slopes steeper than
+    /// the angle of repose then avalanche. Returns the mass deposited.
+    pub(crate) fn deposit_mass(&mut self, j0: usize, j1: usize, m: f64, relax: bool) -> f64 {
+        if m <= 0.0 {
+            return 0.0;
+        }
+        let (j0, j1) = (j0.min(j1), j0.max(j1).min(self.cells.len() - 1));
+        let n = j1 - j0 + 1;
+        let tent = |k: usize| 1.0 - (2.0 * (k as f64 + 0.5) / n as f64 - 1.0).abs();
+        let wsum: f64 = (0..n).map(tent).sum();
+        let rho_l = self.soil.loose.density;
+        for k in 0..n {
+            let dz = m * tent(k) / (wsum * rho_l * self.dx);
+            self.deposit_cell(j0 + k, dz);
+        }
+        if relax {
+            self.relax_loose(j0, j1, 400);
+        }
+        m
+    }
+
+    /// Avalanching of loose soil: wherever a cell's surface stands higher above a
+    /// neighbour than dx·tan φ_loose (angle of repose) the excess LOOSE soil slides down
+    /// to the neighbour (half the excess per exchange, mass conserved), over cells
+    /// j0..=j1 widened as needed, up to `sweeps` sweeps. Undisturbed and compacted soil
+    /// (cohesive, holds a vertical cut) never slides.
+    pub(crate) fn relax_loose(&mut self, j0: usize, j1: usize, sweeps: usize) {
+        let n = self.cells.len();
+        if n < 2 {
+            return;
+        }
+        let slope = self.dx * self.soil.loose.phi.tan();
+        let (mut a, mut b) = (j0.min(n - 1), j1.min(n - 1));
+        for _ in 0..sweeps {
+            let mut moved = false;
+            let (lo, hi) = (a.saturating_sub(1), (b + 1).min(n - 1));
+            for i in lo..hi {
+                let (hl, hr) = (self.cells[i].h, self.cells[i + 1].h);
+                let diff = hl - hr;
+                let (src, dst) = if diff > slope {
+                    (i, i + 1)
+                } else if -diff > slope {
+                    (i + 1, i)
+                } else {
+                    continue;
+                };
+                let dz = (0.5 * (diff.abs() - slope)).min(self.cells[src].loose);
+                if dz <= 1e-9 {
+                    continue;
+                }
+                let c = &mut self.cells[src];
+                c.h -= dz;
+                c.loose -= dz;
+                Self::restate(c);
+                self.deposit_cell(dst, dz);
+                moved = true;
+                a = a.min(dst);
+                b = b.max(dst);
+            }
+            if !moved {
+                break;
+            }
         }
     }
 
-    /// Lowers cell `i` by `dz` without removing material (plastic sinkage of the floor).
-    pub(crate) fn sink_cell(&mut self, i: usize, dz: f64) {
-        if dz > 0.0 {
-            self.cells[i].h -= dz;
+    /// Plastic sinkage `dz` of the floor of cell `i` under the heel, mass conserved: the
+    /// compacted layer (at least `compaction.layer` or 2·dz thick) is densified up to
+    /// κ = 1; what cannot be densified is displaced (lateral flow). Returns the displaced
+    /// mass per unit plan area (kg/m²), which the caller heaves up next to the footing.
+    pub(crate) fn sink_cell(&mut self, i: usize, dz: f64) -> f64 {
+        if dz <= 0.0 {
+            return 0.0;
         }
+        let comp = self.soil.compaction;
+        let rho_l = self.soil.loose.density;
+        let rho_u = self.soil.undisturbed.density;
+        let c0 = self.cells[i];
+        let t = (c0.loose + c0.layer).max(comp.layer).max(2.0 * dz);
+        let m =
+            rho_l * c0.loose + self.rho_c(c0.kappa) * c0.layer + rho_u * (t - c0.loose - c0.layer);
+        let t_new = t - dz;
+        let rho_new = m / t_new;
+        let c = &mut self.cells[i];
+        c.h -= dz;
+        let mut displaced = 0.0;
+        if rho_new < rho_u {
+            // loose soil pressed, still lighter than undisturbed: part stays loose on top
+            let tl = ((rho_u * t_new - m) / (rho_u - rho_l).max(1e-9)).clamp(0.0, t_new);
+            c.loose = tl;
+            c.layer = t_new - tl;
+            c.kappa = 0.0;
+        } else {
+            let k = if comp.density_gain > 0.0 {
+                ((rho_new - rho_u) / comp.density_gain).min(1.0)
+            } else {
+                0.0
+            };
+            let rho_k = rho_u + k * comp.density_gain;
+            displaced = (m - rho_k * t_new).max(0.0);
+            c.loose = 0.0;
+            c.layer = t_new;
+            c.kappa = k;
+        }
+        Self::restate(c);
+        displaced
     }
 }

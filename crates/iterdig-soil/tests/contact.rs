@@ -38,37 +38,52 @@ fn drag_line(s: &mut SoilSim, p0: [f64; 2], p1: [f64; 2]) {
 }
 
 #[test]
-fn removal_leaves_edge_height_and_conserves_volume() {
+fn removal_leaves_edge_height_and_conserves_mass() {
     let mut s = sim_with(soil_no_inclusions("sandy-clay-loam"));
-    let a0 = s.terrain().area_above(-2.0);
+    let zr = -2.0;
+    let m0 = s.terrain().mass_above(zr) * W;
     let ze = Z0 - 0.1;
-    drag_line(&mut s, [2.5, ze], [1.0, ze]);
+    // short cut, bucket not full: the floor is left at the edge height
+    drag_line(&mut s, [2.5, ze], [2.2, ze]);
     let t = s.terrain();
     for (i, c) in t.cells().iter().enumerate() {
         let x = t.x_of(i);
-        if (1.01..2.49).contains(&x) {
-            assert!((c.h - ze).abs() < 1e-12, "x={x} h={}", c.h);
+        if (2.21..2.40).contains(&x) {
+            // compaction settles the floor by a few mm at most (mass conserved)
+            assert!(c.h <= ze + 1e-12 && c.h > ze - 0.005, "x={x} h={}", c.h);
             assert_eq!(c.state, SoilState::Compacted);
         }
     }
+    assert!(s.heap_mass() == 0.0 && s.current_pass().spilled_volume == 0.0);
+    // long cut: 1.5 m × 0.1 m × 0.45 m = 0.0675 m³ in situ ≈ 118 kg > C·ρ_loose = 56 kg
+    drag_line(&mut s, [2.2, ze], [1.0, ze]);
     let st = *s.current_pass();
-    // 1.5 m × 0.1 m × 0.45 m = 0.0675 m³ > capacity 0.04 m³: some soil was spilled ahead
+    let rho_l = s.terrain().soil().loose.density;
     assert!((s.fill_volume() - 0.04).abs() < 1e-12);
+    assert!((s.fill_soil_mass() - 0.04 * rho_l).abs() < 1e-9);
     assert!(st.spilled_volume > 0.0);
-    assert!((st.removed_volume - (st.fill_volume + st.spilled_volume)).abs() < 1e-12);
-    let a1 = s.terrain().area_above(-2.0);
-    // terrain lost exactly what went into the bucket plus what sank under the heel
-    assert!(((a0 - a1) * W - (s.fill_volume() + st.spilled_side + st.sunk_volume)).abs() < 1e-9);
-    assert!((st.spilled_volume - st.spilled_ahead - st.spilled_side).abs() < 1e-12);
-    // the spilled soil lies ahead of the final edge position as loose soil
-    let ahead = t.index_of(0.95);
-    assert_eq!(t.cells()[ahead].state, SoilState::Loose);
-    assert!(t.cells()[ahead].h > Z0);
+    assert!((st.removed_mass - (s.fill_soil_mass() + st.spilled_volume * rho_l)).abs() < 1e-6);
+    // nothing leaves the section except what is in the bucket
+    let m1 = s.terrain().mass_above(zr) * W;
+    assert!(
+        ((m0 - m1) - (s.fill_soil_mass() + s.heap_mass())).abs() < 1e-6 * m0,
+        "terrain lost {} kg, bucket {} heap {}",
+        m0 - m1,
+        s.fill_soil_mass(),
+        s.heap_mass()
+    );
+    // the overflow lies in the trench as loose soil (behind the bucket, and the heap)
+    let loose = s.terrain().cells().iter().filter(|c| c.loose > 0.0).count();
+    assert!(loose > 10);
     let stats = s.end_pass();
     assert_eq!(s.fill_mass(), 0.0);
-    assert!(stats.fill_mass > 0.04 * 1700.0);
-    // the terrain carries over
-    assert!((s.terrain().height(1.5) - ze).abs() < 1e-12);
+    assert_eq!(s.heap_mass(), 0.0);
+    assert!(stats.fill_soil_mass > 50.0);
+    let m2 = s.terrain().mass_above(zr) * W;
+    assert!(((m0 - m2) - stats.fill_soil_mass).abs() < 1e-6 * m0);
+    // the heap slumped ahead of the last edge position as loose soil
+    let ahead = s.terrain().index_of(0.97);
+    assert_eq!(s.terrain().cells()[ahead].state, SoilState::Loose);
 }
 
 #[test]
@@ -88,7 +103,8 @@ fn compacted_floor_gives_more_force_than_fresh_soil() {
     let rate = a.terrain().soil().compaction.rate;
     drag_line(&mut a, [2.0, Z0 - 0.1], [1.9, Z0 - 0.1]);
     let k = a.terrain().cells()[a.terrain().index_of(1.95)].kappa;
-    assert!((k - (1.0 - (1.0 - rate).powi(2))).abs() < 1e-12);
+    // (the settled layer is re-compacted together with a sliver of undisturbed soil)
+    assert!(k > rate && (k - (1.0 - (1.0 - rate).powi(2))).abs() < 0.02, "κ {k}");
 }
 
 #[test]
@@ -107,9 +123,13 @@ fn heel_resists_descent_and_yields_plastically() {
     // elastic would be 1e5 N/m × 0.189 m = 18.9 kN; the plastic limit is ~1–3 kN
     assert!(deep.bearing < 4000.0 && deep.bearing > 500.0, "{deep:?}");
     let h0 = s.terrain().height(1.88);
+    let m0 = s.terrain().mass_above(-2.0);
     s.advance(&tool(1.8, Z0 - 0.3, -0.3, -0.05), 0.01);
-    assert!(s.terrain().height(1.88) < h0 - 0.1);
+    assert!(s.terrain().height(1.88) < h0 - 0.05, "{} {}", h0, s.terrain().height(1.88));
     assert!(s.current_pass().sunk_volume > 0.0);
+    // mass conserved: densification + lateral heave, nothing removed
+    let m1 = s.terrain().mass_above(-2.0);
+    assert!((m1 - m0).abs() < 1e-9 * m0, "{m0} {m1}");
 }
 
 #[test]

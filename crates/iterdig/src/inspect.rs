@@ -97,28 +97,71 @@ pub fn arm_text(cfg: &MachineConfig, source: &str) -> anyhow::Result<String> {
     let freq = m.hydraulic_natural_frequencies(&q);
     let mut s = String::new();
     writeln!(s, "iterdig arm model — {source}")?;
-    writeln!(s, "gravity {:.3} m/s², total link mass {:.1} kg, reach {:.3} m from the boom pivot",
-        cfg.arm.gravity, m.arm.mass.iter().sum::<f64>(), m.arm.reach())?;
-    writeln!(s, "\n{:<7} {:>8} {:>8} {:>16} {:>12} {:>18}", "link", "L [m]", "m [kg]", "com [m]", "I_com[kg·m²]", "limits [deg]")?;
+    writeln!(
+        s,
+        "gravity {:.3} m/s², total link mass {:.1} kg, reach {:.3} m from the boom pivot",
+        cfg.arm.gravity,
+        m.arm.mass.iter().sum::<f64>(),
+        m.arm.reach()
+    )?;
+    writeln!(
+        s,
+        "\n{:<7} {:>8} {:>8} {:>16} {:>12} {:>18}",
+        "link", "L [m]", "m [kg]", "com [m]", "I_com[kg·m²]", "limits [deg]"
+    )?;
     for (name, l) in JOINT_NAMES.iter().zip(cfg.arm.links.as_array()) {
-        writeln!(s, "{:<7} {:>8.3} {:>8.2} {:>16} {:>12.3} {:>18}", name, l.length, l.mass,
-            format!("[{:.3}, {:.3}]", l.com[0], l.com[1]), l.inertia_com,
-            format!("[{:.1}, {:.1}]", l.q_min_deg, l.q_max_deg))?;
+        writeln!(
+            s,
+            "{:<7} {:>8.3} {:>8.2} {:>16} {:>12.3} {:>18}",
+            name,
+            l.length,
+            l.mass,
+            format!("[{:.3}, {:.3}]", l.com[0], l.com[1]),
+            l.inertia_com,
+            format!("[{:.1}, {:.1}]", l.q_min_deg, l.q_max_deg)
+        )?;
     }
-    writeln!(s, "\nhydraulics: supply {:.1} bar, bulk modulus {:.0} MPa, spool time constant {:.1} ms",
-        cfg.hydraulics.supply_pressure / 1e5, cfg.hydraulics.bulk_modulus / 1e6,
-        cfg.hydraulics.valve_time_constant * 1e3)?;
-    writeln!(s, "at pose: {pose_name}, q = [{:.3}, {:.3}, {:.3}] rad", q[0], q[1], q[2])?;
-    writeln!(s, "{:<7} {:>10} {:>12} {:>18} {:>18} {:>12}", "joint", "bore [mm]", "arm [mm]", "max τ+ [N·m]", "max τ− [N·m]", "f_h [Hz]")?;
+    writeln!(
+        s,
+        "\nhydraulics: supply {:.1} bar, bulk modulus {:.0} MPa, spool time constant {:.1} ms",
+        cfg.hydraulics.supply_pressure / 1e5,
+        cfg.hydraulics.bulk_modulus / 1e6,
+        cfg.hydraulics.valve_time_constant * 1e3
+    )?;
+    writeln!(
+        s,
+        "at pose: {pose_name}, q = [{:.3}, {:.3}, {:.3}] rad",
+        q[0], q[1], q[2]
+    )?;
+    writeln!(
+        s,
+        "{:<7} {:>10} {:>12} {:>18} {:>18} {:>12}",
+        "joint", "bore [mm]", "arm [mm]", "max τ+ [N·m]", "max τ− [N·m]", "f_h [Hz]"
+    )?;
     for (j, name) in JOINT_NAMES.iter().enumerate() {
         let c = &m.actuators.cylinders[j];
         let (_, arm) = c.length_and_arm(q[j]);
-        writeln!(s, "{:<7} {:>10.0} {:>12.1} {:>18.0} {:>18.0} {:>12.2}", name,
-            cfg.hydraulics.cylinders.as_array()[j].bore * 1e3, arm.abs() * 1e3, tmax[j], tmin[j], freq[j])?;
+        writeln!(
+            s,
+            "{:<7} {:>10.0} {:>12.1} {:>18.0} {:>18.0} {:>12.2}",
+            name,
+            cfg.hydraulics.cylinders.as_array()[j].bore * 1e3,
+            arm.abs() * 1e3,
+            tmax[j],
+            tmin[j],
+            freq[j]
+        )?;
     }
-    writeln!(s, "\nfeedback C: kp = {:?} cmd/rad, kd = {:?} cmd·s/rad", cfg.feedback.kp, cfg.feedback.kd)?;
-    writeln!(s, "encoders: resolution {:.3e} rad, noise σ {:.1e} rad; RK4 substeps per 10 ms: {}",
-        cfg.sensors.resolution, cfg.sensors.noise_std, cfg.simulation.substeps)?;
+    writeln!(
+        s,
+        "\nfeedback C: kp = {:?} cmd/rad, kd = {:?} cmd·s/rad",
+        cfg.feedback.kp, cfg.feedback.kd
+    )?;
+    writeln!(
+        s,
+        "encoders: resolution {:.3e} rad, noise σ {:.1e} rad; RK4 substeps per 10 ms: {}",
+        cfg.sensors.resolution, cfg.sensors.noise_std, cfg.simulation.substeps
+    )?;
     Ok(s)
 }
 

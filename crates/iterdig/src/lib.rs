@@ -4,7 +4,12 @@
 //! builds on are `iterdig-model` (arm, hydraulics, inverse model F), `iterdig-soil`,
 //! `iterdig-control` (control laws, simulator-free) and `iterdig-sim`.
 
-pub mod error;
 pub mod bench;
+pub mod benchmark;
+pub mod cli;
+pub mod error;
+pub mod experiment;
+pub mod field;
 pub mod inspect;
+pub mod live;
 pub mod util;

@@ -22,6 +22,137 @@ enum Command {
         #[command(subcommand)]
         what: Inspect,
     },
+    /// Run repeated passes of one controller in live soil; write the 100 Hz log
+    /// (docs/formats.md) and the terrain after each pass.
+    Field {
+        /// Soil preset (sandy-clay-loam, clay-bricks-roots, loose-sand, compacted-clay)
+        /// or a soil TOML file.
+        #[arg(long, default_value = "sandy-clay-loam")]
+        soil: String,
+        /// Number of passes.
+        #[arg(long, default_value_t = 8)]
+        passes: usize,
+        /// Seed of the site (inclusions) and encoder noise.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Controller: ct, ilc, dlc or vso.
+        #[arg(long, default_value = "ct")]
+        controller: String,
+        /// Output folder (created; only field_log.csv, terrain.csv, summary.json are written).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Machine configuration TOML (default: built-in configs/pc05.toml).
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Controller settings TOML (default: built-in configs/controllers.toml).
+        #[arg(long, value_name = "FILE")]
+        controllers: Option<PathBuf>,
+        /// Print the per-pass summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Disturbance datasets: extract (11) from a field log, or generate the paper's cuts.
+    Dataset {
+        #[command(subcommand)]
+        what: DatasetCmd,
+    },
+    /// Replay benchmark (§IV-B): every controller gets the same recorded disturbances.
+    Replay {
+        /// Dataset file (cut_<NAME>.csv).
+        #[arg(long, value_name = "FILE")]
+        data: PathBuf,
+        /// Controllers, comma-separated.
+        #[arg(long, default_value = "ct,ilc,dlc,vso")]
+        controllers: String,
+        /// Extra passes repeating the last recorded disturbance (asterisk passes).
+        #[arg(long, default_value_t = iterdig::benchmark::DEFAULT_REPEAT)]
+        repeat: usize,
+        /// Machine configuration TOML.
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Controller settings TOML.
+        #[arg(long, value_name = "FILE")]
+        settings: Option<PathBuf>,
+        /// Print JSON {"cut","recorded_passes","controllers":{"dlc":{"rms_m":[..]},..}}.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Table I of the paper from the replay benchmark over a dataset folder.
+    Table1 {
+        /// Dataset folder with cut_<NAME>.csv files (default: the shipped paper cuts).
+        #[arg(long, value_name = "DIR")]
+        data: Option<PathBuf>,
+        /// Extra passes repeating the last recorded disturbance.
+        #[arg(long, default_value_t = iterdig::benchmark::DEFAULT_REPEAT)]
+        repeat: usize,
+        /// Machine configuration TOML.
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Controller settings TOML.
+        #[arg(long, value_name = "FILE")]
+        settings: Option<PathBuf>,
+        /// Print JSON {"cuts":[{"cut","vso":{..},"dlc":{..},"ilc":{..}},..]}.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Live-soil trials (Fig. 9): each controller digs several cuts at seeded sites.
+    Live {
+        /// Controllers, comma-separated.
+        #[arg(long, default_value = "dlc,vso")]
+        controllers: String,
+        /// Number of cuts (sites) per controller.
+        #[arg(long, default_value_t = 7)]
+        cuts: usize,
+        /// Passes per cut.
+        #[arg(long, default_value_t = 8)]
+        passes: usize,
+        /// Soil preset or soil TOML file.
+        #[arg(long, default_value = "sandy-clay-loam")]
+        soil: String,
+        /// Base seed; site c uses a seed derived from (seed, c).
+        #[arg(long, default_value_t = 9)]
+        seed: u64,
+        /// Machine configuration TOML.
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Controller settings TOML.
+        #[arg(long, value_name = "FILE")]
+        settings: Option<PathBuf>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Dig a trench (default 4 m long, 0.8 m deep) as a sequence of cuts, the base
+    /// stepping back between cuts; report the passes per cut and the final profile error.
+    Trench {
+        /// Controller.
+        #[arg(long, default_value = "dlc")]
+        controller: String,
+        /// Soil preset or soil TOML file.
+        #[arg(long, default_value = "sandy-clay-loam")]
+        soil: String,
+        /// Trench length, m.
+        #[arg(long, default_value_t = 4.0)]
+        length: f64,
+        /// Trench depth, m.
+        #[arg(long, default_value_t = 0.8)]
+        depth: f64,
+        /// Most passes per cut.
+        #[arg(long, default_value_t = 12)]
+        max_passes: usize,
+        /// Seed of the site and the encoder noise.
+        #[arg(long, default_value_t = 5)]
+        seed: u64,
+        /// Machine configuration TOML.
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Controller settings TOML.
+        #[arg(long, value_name = "FILE")]
+        settings: Option<PathBuf>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Time the plant simulation (one thread): substep, control period, whole pass.
     Bench {
         /// Machine configuration TOML (default: built-in configs/pc05.toml).
@@ -37,7 +168,54 @@ enum Command {
 }
 
 #[derive(Subcommand)]
+enum DatasetCmd {
+    /// u_dist = u_actual − F·y per pass (eq. 11) from a field log (ours or a real
+    /// machine's, docs/formats.md), written as a dataset CSV.
+    Extract {
+        /// Field log CSV.
+        log: PathBuf,
+        /// Output dataset file (cut_<NAME>.csv; NAME is taken from it).
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+        /// Machine configuration TOML (its inverse model F is used).
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+    },
+    /// Generate the paper's four cuts A–D (four soils/seeds, baseline controller).
+    Generate {
+        /// Preset: `paper`.
+        #[arg(long, default_value = "paper")]
+        preset: String,
+        /// Output folder.
+        #[arg(long, value_name = "DIR", default_value = "data/paper")]
+        out: PathBuf,
+    },
+}
+
+#[derive(Subcommand)]
 enum Inspect {
+    /// Fundamental Earthmoving Equation at a depth and rake: N-factors, failure-plane
+    /// angle β and force per metre of width (SI, angles in rad).
+    Soil {
+        /// Soil preset or soil TOML file.
+        #[arg(long, default_value = "sandy-clay-loam")]
+        preset: String,
+        /// Depth of cut d, m.
+        #[arg(long)]
+        depth: f64,
+        /// Rake angle α of the tool to the horizontal, rad.
+        #[arg(long)]
+        rake: f64,
+        /// Tool speed v, m/s.
+        #[arg(long, default_value_t = 0.0)]
+        velocity: f64,
+        /// Surcharge q, Pa.
+        #[arg(long, default_value_t = 0.0)]
+        surcharge: f64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Arm parameters, reach, joint torque limits at 70 bar and hydraulic natural
     /// frequencies at a stated pose.
     Arm {
@@ -112,18 +290,33 @@ fn run(cli: Cli) -> Result<()> {
                 if json {
                     print_json(&iterdig::inspect::arm_json(&cfg, &config_name(&config))?)
                 } else {
-                    print!("{}", iterdig::inspect::arm_text(&cfg, &config_name(&config))?);
+                    print!(
+                        "{}",
+                        iterdig::inspect::arm_text(&cfg, &config_name(&config))?
+                    );
                     Ok(())
                 }
             }
-            Inspect::Dynamics { config, q, qd, qdd, json: _ } => {
+            Inspect::Dynamics {
+                config,
+                q,
+                qd,
+                qdd,
+                json: _,
+            } => {
                 let cfg = load_config(config.as_deref())?;
                 let q = parse_triple("--q", &q)?;
                 let qd = parse_triple("--qd", &qd)?;
                 let qdd = parse_triple("--qdd", &qdd)?;
                 print_json(&iterdig::inspect::dynamics_json(&cfg, q, qd, qdd))
             }
-            Inspect::Ik { config, x, z, attack, json } => {
+            Inspect::Ik {
+                config,
+                x,
+                z,
+                attack,
+                json,
+            } => {
                 let cfg = load_config(config.as_deref())?;
                 for (k, v) in [("--x", x), ("--z", z), ("--attack", attack)] {
                     if !v.is_finite() {
@@ -139,20 +332,117 @@ fn run(cli: Cli) -> Result<()> {
                     Ok(())
                 }
             }
+            Inspect::Soil {
+                preset,
+                depth,
+                rake,
+                velocity,
+                surcharge,
+                json,
+            } => iterdig::cli::inspect_soil(&preset, depth, rake, velocity, surcharge, json),
             Inspect::Path { config, json: _ } => {
                 let cfg = load_config(config.as_deref())?;
                 print_json(&iterdig::inspect::path_json(&cfg)?)
             }
         },
-        Command::Bench { config, repeats, json } => {
+        Command::Field {
+            soil,
+            passes,
+            seed,
+            controller,
+            out,
+            config,
+            controllers,
+            json,
+        } => {
+            let ctx = iterdig::cli::context(config.as_deref(), controllers.as_deref())?;
+            iterdig::cli::field(&ctx, &soil, passes, seed, &controller, &out, json)
+        }
+        Command::Dataset { what } => match what {
+            DatasetCmd::Extract { log, out, config } => {
+                let ctx = iterdig::cli::context(config.as_deref(), None)?;
+                iterdig::cli::extract(&ctx, &log, &out)
+            }
+            DatasetCmd::Generate { preset, out } => iterdig::cli::generate(&preset, &out),
+        },
+        Command::Replay {
+            data,
+            controllers,
+            repeat,
+            config,
+            settings,
+            json,
+        } => {
+            let ctx = iterdig::cli::context(config.as_deref(), settings.as_deref())?;
+            iterdig::cli::replay(&ctx, &data, &controllers, repeat, json)
+        }
+        Command::Table1 {
+            data,
+            repeat,
+            config,
+            settings,
+            json,
+        } => {
+            let ctx = iterdig::cli::context(config.as_deref(), settings.as_deref())?;
+            iterdig::cli::table1(&ctx, data.as_deref(), repeat, json)
+        }
+        Command::Live {
+            controllers,
+            cuts,
+            passes,
+            soil,
+            seed,
+            config,
+            settings,
+            json,
+        } => {
+            let ctx = iterdig::cli::context(config.as_deref(), settings.as_deref())?;
+            iterdig::cli::live(&ctx, &controllers, cuts, passes, &soil, seed, json)
+        }
+        Command::Trench {
+            controller,
+            soil,
+            length,
+            depth,
+            max_passes,
+            seed,
+            config,
+            settings,
+            json,
+        } => {
+            let ctx = iterdig::cli::context(config.as_deref(), settings.as_deref())?;
+            iterdig::cli::trench(
+                &ctx,
+                &controller,
+                &soil,
+                length,
+                depth,
+                max_passes,
+                seed,
+                json,
+            )
+        }
+        Command::Bench {
+            config,
+            repeats,
+            json,
+        } => {
             let cfg = load_config(config.as_deref())?;
             let r = iterdig::bench::run(&cfg, repeats)?;
             if json {
                 print_json(&serde_json::to_value(&r)?)
             } else {
                 println!("one RK4 substep      {:>10.1} ns", r.substep_ns);
-                println!("one control period   {:>10.1} ns ({} substeps of {:.2} ms)", r.control_period_ns, r.substeps, 10.0 / r.substeps as f64);
-                println!("one pass ({:.1} s)    {:>10.6} s", r.pass_duration_s, r.pass_s);
+                println!(
+                    "one control period   {:>10.1} ns ({} substeps of {:.2} ms)",
+                    r.control_period_ns,
+                    r.substeps,
+                    10.0 / r.substeps as f64
+                );
+                println!(
+                    "one pass ({:.1} s)    {:>10.6} s",
+                    r.pass_duration_s, r.pass_s
+                );
                 println!("real-time factor     {:>10.0}×", r.realtime_factor);
                 Ok(())
             }

@@ -24,7 +24,10 @@ pub fn parse_triple(flag: &str, s: &str) -> anyhow::Result<[f64; 3]> {
     let mut out = [0.0; 3];
     for (i, p) in parts.iter().enumerate() {
         let v: f64 = p.parse().map_err(|_| {
-            bad_input(format!("{flag} {s:?}: element {} = {p:?} is not a number", i + 1))
+            bad_input(format!(
+                "{flag} {s:?}: element {} = {p:?} is not a number",
+                i + 1
+            ))
         })?;
         if !v.is_finite() {
             return Err(bad_input(format!(

@@ -1,0 +1,325 @@
+//! Builders for the figures of the paper ("Learning disturbances in
+//! autonomous excavation"). They take plain data and return a [`Figure`]
+//! that [`crate::render_png`] / [`crate::render_svg`] draw.
+//!
+//! Conventions: pass order is shown grey (first) to black (last); desired
+//! paths are dotted; lengths are in metres; RMS errors are passed in metres
+//! and plotted in centimetres.
+
+use crate::model::{grey_ramp, Dash, Figure, LegendPos, Marker, Panel, Rgb, Series, XSpan};
+
+/// Colour of desired (reference) paths.
+pub const DESIRED_COLOR: Rgb = Rgb(0, 90, 200);
+/// Colour of the terrain before the passes.
+pub const TERRAIN_BEFORE_COLOR: Rgb = Rgb(176, 132, 84);
+/// Colour of the terrain after the passes.
+pub const TERRAIN_AFTER_COLOR: Rgb = Rgb(120, 66, 18);
+
+/// Colour and marker of a controller: VSO, DLC and ILC (case-insensitive,
+/// matched as a prefix/substring) get fixed styles so figures agree with each
+/// other; any other name gets a palette entry chosen by `index`.
+pub fn controller_style(name: &str, index: usize) -> (Rgb, Marker) {
+    let n = name.to_ascii_uppercase();
+    if n.contains("VSO") {
+        (Rgb(31, 119, 180), Marker::Circle)
+    } else if n.contains("DLC") {
+        (Rgb(214, 39, 40), Marker::Square)
+    } else if n.contains("ILC") {
+        (Rgb(44, 160, 44), Marker::Triangle)
+    } else {
+        const PALETTE: [(Rgb, Marker); 5] = [
+            (Rgb(255, 127, 14), Marker::Cross),
+            (Rgb(148, 103, 189), Marker::Circle),
+            (Rgb(140, 86, 75), Marker::Square),
+            (Rgb(227, 119, 194), Marker::Triangle),
+            (Rgb(23, 190, 207), Marker::Cross),
+        ];
+        PALETTE[index % PALETTE.len()]
+    }
+}
+
+/// Grey→black pass series; only the first and last pass get legend labels
+/// (`"{word} 1"`, `"{word} N"`), to keep legends small.
+fn pass_series(paths: &[Vec<(f64, f64)>], word: &str) -> Vec<Series> {
+    let n = paths.len();
+    paths
+        .iter()
+        .zip(grey_ramp(n))
+        .enumerate()
+        .map(|(i, (p, c))| {
+            let s = Series::line(p.clone(), c);
+            if i == 0 || i + 1 == n {
+                s.with_label(format!("{word} {}", i + 1))
+            } else {
+                s
+            }
+        })
+        .collect()
+}
+
+fn desired_series(desired: &[(f64, f64)]) -> Series {
+    Series::line(desired.to_vec(), DESIRED_COLOR)
+        .with_dash(Dash::Dotted)
+        .with_width(3)
+        .with_label("desired")
+}
+
+/// Fig. 1: bucket-tip paths of consecutive passes (grey → black), the
+/// desired path (dotted) and the terrain before/after, in the x–z plane with
+/// equal axis scales.
+pub fn fig1_passes(
+    tip_paths: &[Vec<(f64, f64)>],
+    desired: &[(f64, f64)],
+    terrain_before: &[(f64, f64)],
+    terrain_after: &[(f64, f64)],
+) -> Figure {
+    let mut series = vec![
+        Series::line(terrain_before.to_vec(), TERRAIN_BEFORE_COLOR)
+            .with_dash(Dash::Dashed)
+            .with_label("terrain before"),
+        Series::line(terrain_after.to_vec(), TERRAIN_AFTER_COLOR)
+            .with_width(3)
+            .with_label("terrain after"),
+    ];
+    series.extend(pass_series(tip_paths, "pass"));
+    series.push(desired_series(desired));
+    Figure {
+        title: format!("Bucket-tip paths of {} passes", tip_paths.len()),
+        panels: vec![Panel {
+            title: String::new(),
+            x_label: "x (m)".into(),
+            y_label: "z (m)".into(),
+            series,
+            equal_aspect: true,
+            legend: LegendPos::LowerLeft,
+            ..Panel::default()
+        }],
+        cols: 1,
+        width: 1100,
+        height: 700,
+    }
+}
+
+/// Fig. 2 / Fig. 5a: disturbances at the boom, stick and bucket servo valves,
+/// one curve per pass (grey → black). `per_pass[k][j]` holds the samples of
+/// joint `j` (0 boom, 1 stick, 2 bucket) in pass `k`, aligned with `time_s`
+/// (extra samples on either side are ignored).
+pub fn fig_disturbances(time_s: &[f64], per_pass: &[[Vec<f64>; 3]], cut_name: &str) -> Figure {
+    const JOINTS: [&str; 3] = ["boom", "stick", "bucket"];
+    let panels = JOINTS
+        .iter()
+        .enumerate()
+        .map(|(j, name)| {
+            let paths: Vec<Vec<(f64, f64)>> = per_pass
+                .iter()
+                .map(|pass| {
+                    time_s
+                        .iter()
+                        .copied()
+                        .zip(pass[j].iter().copied())
+                        .collect()
+                })
+                .collect();
+            Panel {
+                title: format!("{name} valve"),
+                x_label: "time (s)".into(),
+                y_label: "valve cmd (normalised)".into(),
+                series: pass_series(&paths, "pass"),
+                ..Panel::default()
+            }
+        })
+        .collect();
+    Figure {
+        title: format!("Servo-valve disturbances, cut {cut_name}"),
+        panels,
+        cols: 1,
+        width: 1000,
+        height: 1050,
+    }
+}
+
+/// Fig. 7: bucket-tip trajectories of every pass, one panel per controller
+/// (grey → black), desired trajectory dotted.
+pub fn fig7_tip_trajectories(
+    controllers: &[(String, Vec<Vec<(f64, f64)>>)],
+    desired: &[(f64, f64)],
+) -> Figure {
+    // One common range so panels are comparable.
+    let all = controllers
+        .iter()
+        .flat_map(|(_, p)| p.iter().flatten())
+        .chain(desired.iter())
+        .copied();
+    let (xr, yr) = common_ranges(all);
+    let panels: Vec<Panel> = controllers
+        .iter()
+        .map(|(name, paths)| {
+            let mut series = pass_series(paths, "pass");
+            series.push(desired_series(desired));
+            Panel {
+                title: name.clone(),
+                x_label: "x (m)".into(),
+                y_label: "z (m)".into(),
+                series,
+                equal_aspect: true,
+                x_range: xr,
+                y_range: yr,
+                legend: LegendPos::LowerLeft,
+                ..Panel::default()
+            }
+        })
+        .collect();
+    let n = panels.len().max(1);
+    let cols = n.min(3);
+    let rows = n.div_ceil(cols);
+    Figure {
+        title: "Bucket-tip trajectories per controller".into(),
+        panels,
+        cols,
+        width: 560 * cols as u32,
+        height: 80 + 460 * rows as u32,
+    }
+}
+
+fn common_ranges(
+    points: impl Iterator<Item = (f64, f64)>,
+) -> (Option<(f64, f64)>, Option<(f64, f64)>) {
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for (x, y) in points.filter(|(x, y)| x.is_finite() && y.is_finite()) {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    let pad = |a: f64, b: f64| {
+        if a.is_finite() && b > a {
+            let m = 0.05 * (b - a);
+            Some((a - m, b + m))
+        } else {
+            None
+        }
+    };
+    (pad(x0, x1), pad(y0, y1))
+}
+
+fn pass_ticks(n: usize, starred_after: Option<usize>) -> Vec<(f64, String)> {
+    (1..=n)
+        .map(|k| {
+            let star = starred_after.is_some_and(|m| k > m);
+            (k as f64, if star { format!("{k}*") } else { k.to_string() })
+        })
+        .collect()
+}
+
+fn per_pass_panel(
+    title: String,
+    controllers: &[(String, Vec<f64>)],
+    y_label: &str,
+    recorded: Option<usize>,
+) -> Panel {
+    let n = controllers
+        .iter()
+        .map(|(_, v)| v.len())
+        .max()
+        .unwrap_or(0)
+        .max(1);
+    let series = controllers
+        .iter()
+        .enumerate()
+        .map(|(i, (name, v))| {
+            let (c, m) = controller_style(name, i);
+            let pts = v
+                .iter()
+                .enumerate()
+                .map(|(k, r)| ((k + 1) as f64, r * 100.0))
+                .collect();
+            Series::line(pts, c).with_marker(m).with_label(name.clone())
+        })
+        .collect();
+    let mut x_spans = Vec::new();
+    if let Some(m) = recorded.filter(|&m| m < n) {
+        x_spans.push(XSpan {
+            x0: m as f64 + 0.5,
+            x1: n as f64 + 0.5,
+            color: Rgb(110, 110, 110),
+            label: Some("* repeated".into()),
+        });
+    }
+    Panel {
+        title,
+        x_label: "pass".into(),
+        y_label: y_label.into(),
+        series,
+        x_range: Some((0.5, n as f64 + 0.5)),
+        x_ticks: Some(pass_ticks(n, recorded)),
+        x_spans,
+        ..Panel::default()
+    }
+}
+
+/// Fig. 8: RMS distance between bucket tip and reference per pass, one panel
+/// per cut, one curve per controller. Each cut is `(name, [(controller,
+/// rms_per_pass_m)], recorded_passes_M)`; passes after `M` repeat the last
+/// recorded disturbance and are shaded and labelled `k*`.
+pub fn fig8_rms(cuts: &[(String, Vec<(String, Vec<f64>)>, usize)]) -> Figure {
+    let panels: Vec<Panel> = cuts
+        .iter()
+        .map(|(cut, ctrls, m)| {
+            per_pass_panel(format!("cut {cut}"), ctrls, "RMS error (cm)", Some(*m))
+        })
+        .collect();
+    let n = panels.len().max(1);
+    let cols = n.min(2);
+    let rows = n.div_ceil(cols);
+    Figure {
+        title: "RMS tip-to-reference error per pass".into(),
+        panels,
+        cols,
+        width: 640 * cols as u32,
+        height: 80 + 440 * rows as u32,
+    }
+}
+
+/// Fig. 9c: average error per pass over the field cuts, one curve per
+/// controller (e.g. DLC and VSO). Values in metres, plotted in cm.
+pub fn fig9c_average_error(series: &[(String, Vec<f64>)]) -> Figure {
+    Figure {
+        title: "Average error per pass (field trials)".into(),
+        panels: vec![per_pass_panel(
+            String::new(),
+            series,
+            "average error (cm)",
+            None,
+        )],
+        cols: 1,
+        width: 900,
+        height: 560,
+    }
+}
+
+/// Trench profiles after each cut (grey → black) and the desired profile
+/// (dotted), x–z with equal axis scales.
+pub fn fig_trench(profiles: &[Vec<(f64, f64)>], desired: &[(f64, f64)]) -> Figure {
+    let mut series = pass_series(profiles, "cut");
+    series.push(desired_series(desired));
+    Figure {
+        title: format!("Trench profile after each of {} cuts", profiles.len()),
+        panels: vec![Panel {
+            title: String::new(),
+            x_label: "x (m)".into(),
+            y_label: "z (m)".into(),
+            series,
+            equal_aspect: true,
+            legend: LegendPos::LowerRight,
+            ..Panel::default()
+        }],
+        cols: 1,
+        width: 1200,
+        height: 560,
+    }
+}

@@ -1,0 +1,70 @@
+//! # iterdig-plot
+//!
+//! Pure-Rust figures (PNG and SVG) and a self-contained HTML report for the
+//! iterdig excavation experiments.
+//!
+//! The crate is deliberately independent of the rest of iterdig: every
+//! function takes plain data (`f64`, `Vec<(f64, f64)>`, strings) and writes
+//! files. Text is rendered with a bundled DejaVu Sans font through plotters'
+//! `ab_glyph` backend, so no system fonts or fontconfig are needed.
+//!
+//! * [`Figure`], [`Panel`], [`Series`]: a small generic data model, rendered by
+//!   [`render_png`], [`render_svg`] and [`render_svg_string`].
+//! * [`figures`]: builders for the figures of the paper (Fig. 1, 2/5a, 7, 8,
+//!   9c and a trench-profile figure).
+//! * [`report`]: one deterministic, offline HTML file with Table I (next to
+//!   the paper's values), every figure, configs, notes and an animation.
+//!
+//! All files are written atomically (temporary file in the same directory,
+//! then rename).
+
+mod atomic;
+pub mod figures;
+mod model;
+mod render;
+pub mod report;
+pub mod synthetic;
+
+pub use atomic::write_atomic;
+pub use figures::{
+    controller_style, fig1_passes, fig7_tip_trajectories, fig8_rms, fig9c_average_error,
+    fig_disturbances, fig_trench,
+};
+pub use model::{grey_ramp, Dash, Figure, LegendPos, Marker, Panel, Rgb, Series, XSpan};
+pub use render::{ensure_font, render_png, render_rgb, render_svg, render_svg_string, FONT_FAMILY};
+pub use report::{
+    escape_html, paper_table1, render_report, table1_row, write_report, AnimPass, Animation, ReportData,
+    Table1Entry, Table1Row,
+};
+
+/// Errors of this crate.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// Reading or writing a file failed.
+    #[error("i/o error on {path}: {source}")]
+    Io {
+        /// The path involved.
+        path: String,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The drawing backend failed.
+    #[error("rendering failed: {0}")]
+    Render(String),
+    /// The figure description cannot be rendered (e.g. zero size).
+    #[error("invalid figure: {0}")]
+    InvalidFigure(String),
+    /// The bundled font could not be registered.
+    #[error("bundled font could not be loaded")]
+    Font,
+}
+
+impl PlotError {
+    pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> Self {
+        PlotError::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+}

@@ -1,0 +1,214 @@
+//! Test 10: why the feedback gains are bounded. Hold the arm at the mid-drag pose of
+//! the default cut, inject a small step at the boom's servo input (the replayed
+//! disturbance input d of Figs. 3–4) and look at the boom error.
+
+mod common;
+
+use common::hold_reference;
+use iterdig_control::{CtController, FeedbackSettings};
+use iterdig_model::path::cut_reference;
+use iterdig_model::Joint3;
+use iterdig_sim::pass::PassError;
+use iterdig_sim::{MachineConfig, Simulator};
+
+const N: usize = 400; // 4 s at 100 Hz
+const STEP_AT: usize = 50;
+const STEP: f64 = 0.02;
+
+struct Response {
+    /// Boom error q − q_r per sample (rad); empty if the pass diverged.
+    e: Vec<f64>,
+    diverged: Option<String>,
+}
+
+fn boom_step_response(kp: [f64; 3], substeps: usize) -> (Response, f64) {
+    let cfg = MachineConfig::builtin();
+    let m = cfg.machine();
+    let cut = cut_reference(&m.arm, &cfg.path).unwrap();
+    let i0 = cut.joints.len() / 2; // t = 4 s, bucket at full depth
+    let q0 = cut.joints.q[i0];
+    let f_boom = m.hydraulic_natural_frequencies(&q0)[0];
+    let reference = hold_reference(q0, cut.tip[i0], N);
+    let fb = FeedbackSettings {
+        kp,
+        ..cfg.feedback.clone()
+    };
+    let mut ctrl = CtController::new(&reference.joints, &m, &fb).unwrap();
+    let sim = Simulator {
+        machine: &m,
+        reference: &reference,
+        substeps,
+        sensors: cfg.sensors.clone(),
+    };
+    let mut d = vec![Joint3::zeros(); N];
+    for di in d.iter_mut().skip(STEP_AT) {
+        di[0] = STEP;
+    }
+    let r = match sim.run_pass(&mut ctrl, 1, 1, Some(&d), None) {
+        Ok(log) => Response {
+            e: log.q.iter().map(|q| q[0] - q0[0]).collect(),
+            diverged: None,
+        },
+        Err(e @ PassError::NonFinite { .. }) => Response {
+            e: vec![],
+            diverged: Some(e.to_string()),
+        },
+        Err(e) => panic!("{e}"),
+    };
+    (r, f_boom)
+}
+
+/// RMS of the second difference of a signal (rad per sample²): blind to a constant
+/// or a ramp, large for an oscillation near the sampling-visible hydraulic mode.
+fn rms_second_difference(e: &[f64]) -> f64 {
+    let n = e.len() - 2;
+    ((0..n)
+        .map(|i| (e[i + 2] - 2.0 * e[i + 1] + e[i]).powi(2))
+        .sum::<f64>()
+        / n as f64)
+        .sqrt()
+}
+
+/// Oscillation frequency (Hz) from the zero crossings of the linearly detrended signal
+/// (100 Hz samples), and the number of crossings.
+fn zero_crossing_frequency(e: &[f64]) -> (f64, usize) {
+    let n = e.len() as f64;
+    let tm = (n - 1.0) / 2.0;
+    let mean = e.iter().sum::<f64>() / n;
+    let slope = e
+        .iter()
+        .enumerate()
+        .map(|(i, v)| (i as f64 - tm) * (v - mean))
+        .sum::<f64>()
+        / e.iter()
+            .enumerate()
+            .map(|(i, _)| (i as f64 - tm).powi(2))
+            .sum::<f64>();
+    let r: Vec<f64> = e
+        .iter()
+        .enumerate()
+        .map(|(i, v)| v - mean - slope * (i as f64 - tm))
+        .collect();
+    let idx: Vec<usize> = (1..r.len())
+        .filter(|&i| r[i - 1].signum() != r[i].signum() && r[i] != 0.0)
+        .collect();
+    if idx.len() < 3 {
+        return (0.0, idx.len());
+    }
+    // Half-periods between the first and last crossing.
+    let span = (idx[idx.len() - 1] - idx[0]) as f64 * 0.01;
+    ((idx.len() - 1) as f64 / (2.0 * span), idx.len())
+}
+
+#[test]
+fn default_gains_are_well_damped_and_high_gains_ring_at_the_hydraulic_mode() {
+    let cfg = MachineConfig::builtin();
+    let kp0 = cfg.feedback.kp;
+    assert_eq!(kp0, [2.0, 4.0, 4.0], "test written for the shipped gains");
+
+    // Default gains: a first-order-like response; e → −STEP/kp as the integrating valve
+    // loop balances kp·e + d = 0.
+    let (r, f_boom) = boom_step_response(kp0, 3);
+    assert!(r.diverged.is_none(), "{:?}", r.diverged);
+    let e = &r.e;
+    let settled = e[N - 50..].iter().sum::<f64>() / 50.0;
+    let expected = STEP / kp0[0];
+    let peak = e.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
+    let overshoot = peak / settled.abs() - 1.0;
+    let tail = &e[STEP_AT + 150..]; // from 1.5 s after the step
+    let osc_default = rms_second_difference(tail);
+    println!(
+        "default kp = {kp0:?}: boom hydraulic f_h = {f_boom:.2} Hz; settled error {:.3} mrad \
+         (static gain prediction {:.3} mrad), peak {:.3} mrad, overshoot {:.1} %, RMS second \
+         difference after settling {:.2e} rad",
+        settled * 1e3,
+        expected * 1e3,
+        peak * 1e3,
+        overshoot * 1e2,
+        osc_default
+    );
+    // The boom droops against the step (d > 0 drives it up, feedback pulls it back).
+    assert!(
+        settled > 0.0 && (settled - expected).abs() < 0.2 * expected,
+        "settled {settled}"
+    );
+    assert!(overshoot < 0.2, "overshoot {:.1} %", overshoot * 1e2);
+    // Encoder quantisation (0.38 mrad) leaves a small limit cycle; it must be far below
+    // the resolution step in second difference terms.
+    assert!(osc_default < 1e-4, "residual oscillation {osc_default:.3e}");
+
+    // 8× every kp: kp_boom = 16, beyond the boom's stability limit.
+    let kp_hi = kp0.map(|k| 8.0 * k);
+    let (r, _) = boom_step_response(kp_hi, 3);
+    match &r.diverged {
+        Some(msg) => println!("8× kp = {kp_hi:?}: diverged: {msg}"),
+        None => {
+            let e = &r.e;
+            let early = rms_second_difference(&e[STEP_AT..STEP_AT + 100]);
+            let late = rms_second_difference(&e[N - 100..]);
+            let amp_late = e[N - 100..]
+                .iter()
+                .fold(0.0f64, |a, &b| a.max((b - STEP / kp_hi[0]).abs()));
+            // Frequency in a window where the oscillation is clearly visible.
+            let (f_osc, crossings) = zero_crossing_frequency(&e[N - 150..]);
+            println!(
+                "8× kp = {kp_hi:?}: RMS second difference {early:.2e} (first 1 s after the step) → \
+                 {late:.2e} rad (last 1 s), ×{:.0} the default; oscillation amplitude {:.1} mrad; \
+                 {crossings} zero crossings in 1.5 s → {f_osc:.2} Hz vs boom f_h {f_boom:.2} Hz",
+                late / osc_default,
+                amp_late * 1e3
+            );
+            assert!(late > 100.0 * osc_default, "no ringing: {late:.2e}");
+            assert!(
+                late > early,
+                "oscillation does not grow: {early:.2e} → {late:.2e}"
+            );
+            assert!(
+                (f_osc / f_boom - 1.0).abs() < 0.35,
+                "oscillation at {f_osc:.2} Hz, hydraulic mode at {f_boom:.2} Hz"
+            );
+        }
+    }
+}
+
+/// The boom loop alone (stick and bucket at their default gains): at kp_boom = 8 (4×)
+/// the ringing after the step still decays; at kp_boom = 16 (8×) it grows into a
+/// limit cycle (bounded by the valve saturation) at the boom's hydraulic mode.
+/// (A sweep measured the limit between kp_boom = 10 and 12, see docs/model.md.)
+#[test]
+fn boom_loop_alone_loses_stability_between_4x_and_8x() {
+    let (stable, f_boom) = boom_step_response([8.0, 4.0, 4.0], 3);
+    let (unstable, _) = boom_step_response([16.0, 4.0, 4.0], 3);
+    let e = stable.e;
+    let (early, late) = (
+        rms_second_difference(&e[STEP_AT..STEP_AT + 100]),
+        rms_second_difference(&e[N - 100..]),
+    );
+    println!("kp_boom = 8: RMS second difference {early:.2e} → {late:.2e} rad");
+    assert!(
+        late < 0.5 * early,
+        "kp_boom = 8 should still be damped: {early:.2e} → {late:.2e}"
+    );
+    assert!(unstable.diverged.is_none(), "{:?}", unstable.diverged);
+    let e = unstable.e;
+    let (early, late) = (
+        rms_second_difference(&e[STEP_AT..STEP_AT + 100]),
+        rms_second_difference(&e[N - 100..]),
+    );
+    let (f_osc, crossings) = zero_crossing_frequency(&e[N - 150..]);
+    let amp = e[N - 100..].iter().fold(0.0f64, |a, &b| a.max(b.abs()));
+    println!(
+        "kp_boom = 16: RMS second difference {early:.2e} → {late:.2e} rad, amplitude {:.1} mrad, \
+         {crossings} zero crossings in 1.5 s → {f_osc:.2} Hz (boom f_h {f_boom:.2} Hz)",
+        amp * 1e3
+    );
+    assert!(
+        late > 5.0 * early,
+        "kp_boom = 16 should ring up: {early:.2e} → {late:.2e}"
+    );
+    assert!(amp > 10.0 * STEP / 16.0, "limit cycle amplitude {amp}");
+    assert!(
+        (f_osc / f_boom - 1.0).abs() < 0.25,
+        "oscillation at {f_osc:.2} Hz vs f_h {f_boom:.2} Hz"
+    );
+}

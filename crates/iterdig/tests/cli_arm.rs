@@ -1,0 +1,402 @@
+//! The `iterdig inspect …` and `iterdig bench` commands of the arm model, run as the
+//! built binary: configuration errors (exit code 2, message naming file, line, key,
+//! value and expected range), IK errors, and the JSON outputs.
+
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::Command;
+
+const PC05: &str = include_str!("../../../configs/pc05.toml");
+
+fn iterdig(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_iterdig"))
+        .args(args)
+        .output()
+        .expect("run iterdig");
+    (
+        out.status.code().expect("exit code"),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+/// Writes `text` to a fresh temporary file and returns its path.
+fn temp_config(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("iterdig-cli-arm-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// 1-based line of the first line of `text` that starts with `prefix` after the
+/// table header `table` (e.g. "[arm.links.boom]").
+fn line_in_table(text: &str, table: &str, prefix: &str) -> usize {
+    let lines: Vec<&str> = text.lines().collect();
+    let start = lines
+        .iter()
+        .position(|l| l.starts_with(table))
+        .expect("table");
+    start
+        + 1
+        + lines[start..]
+            .iter()
+            .position(|l| l.trim_start().starts_with(prefix))
+            .expect("key")
+}
+
+/// Replaces the first line starting with `prefix` after header `table` by `new`.
+fn edit(table: &str, prefix: &str, new: Option<&str>) -> (String, usize) {
+    let line = line_in_table(PC05, table, prefix);
+    let mut lines: Vec<String> = PC05.lines().map(String::from).collect();
+    match new {
+        Some(n) => lines[line - 1] = n.to_string(),
+        None => {
+            lines.remove(line - 1);
+        }
+    }
+    (lines.join("\n") + "\n", line)
+}
+
+fn inspect_arm_fails(name: &str, text: &str) -> (String, String) {
+    let p = temp_config(name, text);
+    let file = p.display().to_string();
+    let (code, stdout, stderr) = iterdig(&["inspect", "arm", "--config", &file]);
+    let _ = std::fs::remove_file(&p);
+    let _ = std::fs::remove_dir(p.parent().unwrap()); // succeeds for the last one only
+    println!("{name}: {}", stderr.trim());
+    assert_eq!(code, 2, "{name}: exit code {code}, stderr {stderr}");
+    assert!(stdout.is_empty(), "{name}: printed {stdout}");
+    assert!(
+        stderr.contains(&file),
+        "{name}: stderr does not name the file: {stderr}"
+    );
+    (file, stderr)
+}
+
+#[test]
+fn unknown_key_is_rejected_with_its_line() {
+    let line = line_in_table(PC05, "[arm.links.boom]", "mass");
+    let mut lines: Vec<&str> = PC05.lines().collect();
+    lines.insert(line, "colour = 3.0");
+    let (file, err) = inspect_arm_fails("unknown", &(lines.join("\n") + "\n"));
+    assert!(
+        err.contains(&format!("{file}:{}:", line + 1)),
+        "line {}: {err}",
+        line + 1
+    );
+    assert!(err.contains("colour"), "{err}");
+}
+
+#[test]
+fn missing_key_is_rejected_naming_it() {
+    let (text, line) = edit("[arm.links.boom]", "inertia_com", None);
+    let (file, err) = inspect_arm_fails("missing", &text);
+    assert!(
+        err.contains("inertia_com") && err.contains("missing"),
+        "{err}"
+    );
+    // The line points into the boom table (header .. its last key).
+    let header = line_in_table(&text, "[arm.links.boom]", "[arm.links.boom]");
+    let found: usize = err
+        .split(&format!("{file}:"))
+        .nth(1)
+        .and_then(|s| s.split(':').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no line number in {err}"));
+    assert!(
+        found >= header && found <= line + 2,
+        "line {found} outside the boom table ({header}..{line}): {err}"
+    );
+}
+
+#[test]
+fn negative_mass_names_key_value_and_range() {
+    let (text, line) = edit("[arm.links.boom]", "mass", Some("mass = -1"));
+    let (file, err) = inspect_arm_fails("mass", &text);
+    assert!(
+        err.contains(&format!("{file}:{line}:")),
+        "line {line}: {err}"
+    );
+    assert!(err.contains("arm.links.boom.mass"), "{err}");
+    assert!(err.contains("-1"), "{err}");
+    assert!(err.contains("expected in (0, 100000) kg"), "{err}");
+}
+
+#[test]
+fn inverted_limits_are_rejected() {
+    let (text, _) = edit("[arm.links.stick]", "q_min_deg", Some("q_min_deg = -20.0"));
+    let max_line = line_in_table(&text, "[arm.links.stick]", "q_max_deg");
+    let (file, err) = inspect_arm_fails("limits", &text);
+    assert!(
+        err.contains(&format!("{file}:{max_line}:")),
+        "line {max_line}: {err}"
+    );
+    assert!(
+        err.contains("arm.links.stick.q_max_deg") && err.contains("-25"),
+        "{err}"
+    );
+    assert!(err.contains("-20") && err.contains("inverted"), "{err}");
+}
+
+#[test]
+fn zero_supply_pressure_is_rejected() {
+    let (text, line) = edit(
+        "[hydraulics]",
+        "supply_pressure",
+        Some("supply_pressure = 0"),
+    );
+    let (file, err) = inspect_arm_fails("supply", &text);
+    assert!(
+        err.contains(&format!("{file}:{line}:")),
+        "line {line}: {err}"
+    );
+    assert!(
+        err.contains("hydraulics.supply_pressure") && err.contains("= 0"),
+        "{err}"
+    );
+    assert!(err.contains("expected in (0, 1000000000) Pa"), "{err}");
+}
+
+#[test]
+fn malformed_toml_is_rejected_with_its_line() {
+    let (text, line) = edit("[arm.links.bucket]", "length", Some("length = 0.45 0.46"));
+    let (file, err) = inspect_arm_fails("malformed", &text);
+    assert!(
+        err.contains(&format!("{file}:{line}:")),
+        "line {line}: {err}"
+    );
+}
+
+/// `MachineConfig::from_toml_str` promises a message naming the key for malformed TOML
+/// too; the TOML parser's message only gives the line.
+#[test]
+#[ignore = "BUG: malformed TOML (`length = 0.45 0.46`) is reported as `FILE:30: string values must be quoted, expected literal string` without the key `length` (or its table) that config.rs documents"]
+fn malformed_toml_names_the_key() {
+    let (text, _) = edit("[arm.links.bucket]", "length", Some("length = 0.45 0.46"));
+    let (_, err) = inspect_arm_fails("malformed-key", &text);
+    assert!(err.contains("length"), "{err}");
+}
+
+#[test]
+fn missing_file_is_bad_input() {
+    let (code, _, err) = iterdig(&["inspect", "arm", "--config", "/nonexistent/iterdig.toml"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("/nonexistent/iterdig.toml"), "{err}");
+}
+
+#[test]
+fn unreachable_ik_names_the_coordinates() {
+    let (code, out, err) = iterdig(&[
+        "inspect", "ik", "--x", "5", "--z", "0", "--attack", "-1.6", "--json",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(out.is_empty());
+    assert!(
+        err.contains("5.0000") && err.contains("0.0000") && err.contains("-1.6000"),
+        "{err}"
+    );
+    // A reachable target round-trips through forward kinematics (L = 1.7, 0.9, 0.45).
+    let (code, out, err) = iterdig(&[
+        "inspect", "ik", "--x", "1.8", "--z", "-1.15", "--attack", "-2.15", "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let q: Vec<f64> = v["q"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let (t1, t2, t3) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+    let x = 1.7 * t1.cos() + 0.9 * t2.cos() + 0.45 * t3.cos();
+    let z = 1.7 * t1.sin() + 0.9 * t2.sin() + 0.45 * t3.sin();
+    assert!((x - 1.8).abs() < 1e-9 && (z + 1.15).abs() < 1e-9 && (t3 + 2.15).abs() < 1e-12);
+    assert!(q[1] <= 0.0);
+}
+
+fn matrix(v: &Value) -> Vec<Vec<f64>> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            r.as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        })
+        .collect()
+}
+fn vector(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn inspect_dynamics_json() {
+    let (code, out, err) = iterdig(&[
+        "inspect",
+        "dynamics",
+        "--q",
+        "0.1,-1.2,-0.9",
+        "--qd",
+        "0.3,-0.2,0.5",
+        "--qdd",
+        "1,-2,3",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("warning"), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let m = matrix(&v["mass_matrix"]);
+    assert_eq!((m.len(), m[0].len(), m[1].len(), m[2].len()), (3, 3, 3, 3));
+    let (c, g, tau) = (
+        vector(&v["coriolis"]),
+        vector(&v["gravity"]),
+        vector(&v["tau"]),
+    );
+    assert_eq!((c.len(), g.len(), tau.len()), (3, 3, 3));
+    let qdd = [1.0, -2.0, 3.0];
+    for i in 0..3 {
+        assert!(m[i][i] > 0.0);
+        for j in 0..3 {
+            assert!((m[i][j] - m[j][i]).abs() < 1e-9);
+        }
+        // τ = M q̈ + v + g.
+        let t = (0..3).map(|j| m[i][j] * qdd[j]).sum::<f64>() + c[i] + g[i];
+        assert!(
+            (t - tau[i]).abs() < 1e-6 * (1.0 + tau[i].abs()),
+            "τ{i} = {}, M q̈ + v + g = {t}",
+            tau[i]
+        );
+    }
+    // Gravity on the bucket joint by hand: m3·g·(horizontal com offset of the bucket).
+    let th3: f64 = 0.1 - 1.2 - 0.9;
+    let g3 = 22.0 * 9.81 * (0.22 * th3.cos() - 0.08 * th3.sin());
+    assert!((g[2] - g3).abs() < 1e-9, "g3 = {}, by hand {g3}", g[2]);
+
+    // Outside the limits: evaluated anyway, with a warning.
+    let (code, out, err) = iterdig(&["inspect", "dynamics", "--q", "3,-1,0", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("warning") && err.contains("boom"), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert!(v["mass_matrix"].is_array());
+
+    let (code, _, err) = iterdig(&["inspect", "dynamics", "--q", "0.1,-1.2", "--json"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--q"), "{err}");
+}
+
+#[test]
+fn inspect_path_json() {
+    let (code, out, err) = iterdig(&["inspect", "path", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let t = vector(&v["time_s"]);
+    let (x, z) = (vector(&v["tip_x"]), vector(&v["tip_z"]));
+    let q = v["q"].as_array().unwrap();
+    assert_eq!(t.len(), 801, "8 s at 100 Hz, both ends included");
+    assert!(x.len() == t.len() && z.len() == t.len() && q.len() == t.len());
+    for w in t.windows(2) {
+        assert!((w[1] - w[0] - 0.01).abs() < 1e-9);
+    }
+    assert!(
+        (x[0] - 2.45).abs() < 1e-9 && (x[t.len() - 1] - 1.20).abs() < 1e-6,
+        "x from 2.45 to 1.20 m"
+    );
+    assert!(
+        (z[0] - (-0.55 + 0.05)).abs() < 1e-9,
+        "start 5 cm above the ground"
+    );
+    let zmin = z.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(
+        (zmin - (-0.55 - 0.60)).abs() < 1e-6,
+        "60 cm below the ground, got {zmin}"
+    );
+    // q reproduces the tip by forward kinematics.
+    for (i, qi) in q.iter().enumerate().step_by(40) {
+        let qi = vector(qi);
+        let (t1, t2, t3) = (qi[0], qi[0] + qi[1], qi[0] + qi[1] + qi[2]);
+        let xi = 1.7 * t1.cos() + 0.9 * t2.cos() + 0.45 * t3.cos();
+        let zi = 1.7 * t1.sin() + 0.9 * t2.sin() + 0.45 * t3.sin();
+        assert!((xi - x[i]).abs() < 1e-9 && (zi - z[i]).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn inspect_arm_json_matches_the_toml() {
+    let (code, out, err) = iterdig(&["inspect", "arm", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let cfg: toml::Value = toml::from_str(PC05).unwrap();
+    assert_eq!(v["gravity"].as_f64(), cfg["arm"]["gravity"].as_float());
+    let mut total = 0.0;
+    for name in ["boom", "stick", "bucket"] {
+        let (j, t) = (&v["links"][name], &cfg["arm"]["links"][name]);
+        assert_eq!(j["length"].as_f64(), t["length"].as_float(), "{name}");
+        assert_eq!(j["mass"].as_f64(), t["mass"].as_float(), "{name}");
+        assert_eq!(
+            j["inertia_com"].as_f64(),
+            t["inertia_com"].as_float(),
+            "{name}"
+        );
+        let com = vector(&j["com"]);
+        let tcom: Vec<f64> = t["com"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_float().unwrap())
+            .collect();
+        assert_eq!(com, tcom, "{name}");
+        assert!(
+            (j["q_min"].as_f64().unwrap() - t["q_min_deg"].as_float().unwrap().to_radians()).abs()
+                < 1e-12
+        );
+        total += t["mass"].as_float().unwrap();
+    }
+    assert!(
+        (total - 110.0).abs() < 1e-9,
+        "paper: arm links and cylinders 110 kg"
+    );
+    assert!((v["total_mass"].as_f64().unwrap() - total).abs() < 1e-9);
+    assert!((v["reach"].as_f64().unwrap() - 3.05).abs() < 1e-9);
+    let f = vector(&v["hydraulic_natural_frequency_hz"]);
+    assert!(
+        f.iter().all(|x| x.is_finite() && *x > 1.0 && *x < 50.0),
+        "{f:?}"
+    );
+    // Text form works as well.
+    let (code, out, _) = iterdig(&["inspect", "arm"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("reach 3.050 m"), "{out}");
+}
+
+#[test]
+fn bench_json_has_the_figures() {
+    let (code, out, err) = iterdig(&["bench", "--json", "--repeats", "3"]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    for k in [
+        "substep_ns",
+        "control_period_ns",
+        "pass_s",
+        "realtime_factor",
+    ] {
+        let x = v[k]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{k} missing in {out}"));
+        assert!(x.is_finite() && x > 0.0, "{k} = {x}");
+    }
+    // Consistency, not speed: a pass of 8 s takes pass_s, so the factor is 8/pass_s.
+    let rf = v["realtime_factor"].as_f64().unwrap();
+    let ps = v["pass_s"].as_f64().unwrap();
+    assert!(
+        (rf * ps - 8.0).abs() < 1e-6 * 8.0,
+        "realtime_factor·pass_s = {}",
+        rf * ps
+    );
+}
