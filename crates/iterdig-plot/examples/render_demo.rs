@@ -33,5 +33,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t = Instant::now();
     write_report(&out.join("report.html"), &data)?;
     println!("report.html {:.1} ms", t.elapsed().as_secs_f64() * 1e3);
+    // The animation alone, for a quick look.
+    let anim_only = iterdig_plot::ReportData {
+        title: "animation".into(),
+        animation: data.animation.clone(),
+        ..Default::default()
+    };
+    write_report(&out.join("animation.html"), &anim_only)?;
     Ok(())
 }

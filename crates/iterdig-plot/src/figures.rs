@@ -8,6 +8,13 @@
 
 use crate::model::{grey_ramp, Dash, Figure, LegendPos, Marker, Panel, Rgb, Series, XSpan};
 
+/// A controller's tip paths, one polyline `(x, z)` in m per pass.
+pub type ControllerPaths = (String, Vec<Vec<(f64, f64)>>);
+/// One cut of Fig. 8: `(cut name, [(controller, RMS per pass in m)],
+/// recorded passes M)`.
+pub type CutRms = (String, Vec<(String, Vec<f64>)>, usize);
+type Range = Option<(f64, f64)>;
+
 /// Colour of desired (reference) paths.
 pub const DESIRED_COLOR: Rgb = Rgb(0, 90, 200);
 /// Colour of the terrain before the passes.
@@ -140,10 +147,7 @@ pub fn fig_disturbances(time_s: &[f64], per_pass: &[[Vec<f64>; 3]], cut_name: &s
 
 /// Fig. 7: bucket-tip trajectories of every pass, one panel per controller
 /// (grey → black), desired trajectory dotted.
-pub fn fig7_tip_trajectories(
-    controllers: &[(String, Vec<Vec<(f64, f64)>>)],
-    desired: &[(f64, f64)],
-) -> Figure {
+pub fn fig7_tip_trajectories(controllers: &[ControllerPaths], desired: &[(f64, f64)]) -> Figure {
     // One common range so panels are comparable.
     let all = controllers
         .iter()
@@ -181,9 +185,7 @@ pub fn fig7_tip_trajectories(
     }
 }
 
-fn common_ranges(
-    points: impl Iterator<Item = (f64, f64)>,
-) -> (Option<(f64, f64)>, Option<(f64, f64)>) {
+fn common_ranges(points: impl Iterator<Item = (f64, f64)>) -> (Range, Range) {
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -266,7 +268,7 @@ fn per_pass_panel(
 /// per cut, one curve per controller. Each cut is `(name, [(controller,
 /// rms_per_pass_m)], recorded_passes_M)`; passes after `M` repeat the last
 /// recorded disturbance and are shaded and labelled `k*`.
-pub fn fig8_rms(cuts: &[(String, Vec<(String, Vec<f64>)>, usize)]) -> Figure {
+pub fn fig8_rms(cuts: &[CutRms]) -> Figure {
     let panels: Vec<Panel> = cuts
         .iter()
         .map(|(cut, ctrls, m)| {

@@ -28,13 +28,13 @@ pub mod synthetic;
 pub use atomic::write_atomic;
 pub use figures::{
     controller_style, fig1_passes, fig7_tip_trajectories, fig8_rms, fig9c_average_error,
-    fig_disturbances, fig_trench,
+    fig_disturbances, fig_trench, ControllerPaths, CutRms,
 };
 pub use model::{grey_ramp, Dash, Figure, LegendPos, Marker, Panel, Rgb, Series, XSpan};
 pub use render::{ensure_font, render_png, render_rgb, render_svg, render_svg_string, FONT_FAMILY};
 pub use report::{
-    escape_html, paper_table1, render_report, table1_row, write_report, AnimPass, Animation, ReportData,
-    Table1Entry, Table1Row,
+    escape_html, paper_table1, render_report, table1_row, write_report, AnimPass, Animation,
+    ReportData, Table1Entry, Table1Row,
 };
 
 /// Errors of this crate.

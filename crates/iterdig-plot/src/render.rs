@@ -72,18 +72,16 @@ pub fn render_png(fig: &Figure, path: &Path) -> Result<(), PlotError> {
     ensure_font()?;
     // The temporary file keeps the `.png` extension, which plotters uses to
     // choose the encoder.
-    let mut path_png = path.to_path_buf();
-    if path
+    if !path
         .extension()
-        .is_none_or(|e| !e.eq_ignore_ascii_case("png"))
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
     {
         return Err(PlotError::InvalidFigure(format!(
             "PNG output path must end in .png: {}",
-            path_png.display()
+            path.display()
         )));
     }
-    path_png.set_extension("png");
-    atomic_with(&path_png, |tmp| {
+    atomic_with(path, |tmp| {
         let root = BitMapBackend::new(tmp, (fig.width, fig.height)).into_drawing_area();
         draw_figure(fig, &root)?;
         root.present().map_err(render_err)
@@ -97,7 +95,8 @@ pub fn render_rgb(fig: &Figure) -> Result<Vec<u8>, PlotError> {
     ensure_font()?;
     let mut buf = vec![0u8; fig.width as usize * fig.height as usize * 3];
     {
-        let root = BitMapBackend::with_buffer(&mut buf, (fig.width, fig.height)).into_drawing_area();
+        let root =
+            BitMapBackend::with_buffer(&mut buf, (fig.width, fig.height)).into_drawing_area();
         draw_figure(fig, &root)?;
         root.present().map_err(render_err)?;
     }
@@ -436,14 +435,14 @@ fn draw_series<'a, DB: DrawingBackend + 'a>(
             Dash::None => None,
         };
         if let Some(anno) = anno {
-            let mut anno = anno.map_err(render_err)?;
-            label(&mut anno, &mut labelled);
+            let anno = anno.map_err(render_err)?;
+            label(anno, &mut labelled);
         }
     }
     if s.marker != Marker::None {
         let filled = c.filled();
         let pts = runs.iter().flatten().copied();
-        let mut anno = match s.marker {
+        let anno = match s.marker {
             Marker::Circle => chart.draw_series(pts.map(|p| Circle::new(p, 4, filled))),
             Marker::Square => chart.draw_series(
                 pts.map(|p| EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], filled)),
@@ -453,7 +452,7 @@ fn draw_series<'a, DB: DrawingBackend + 'a>(
             Marker::None => unreachable!(),
         }
         .map_err(render_err)?;
-        label(&mut anno, &mut labelled);
+        label(anno, &mut labelled);
     }
     Ok(labelled)
 }

@@ -108,7 +108,7 @@ pub fn paper_table1() -> Vec<Table1Row> {
 pub fn table1_row(cut: &str, vso: &[f64], dlc: &[f64], ilc: &[f64]) -> Table1Row {
     let mut best: Option<(usize, f64)> = None;
     for (i, &v) in vso.iter().enumerate().filter(|(_, v)| v.is_finite()) {
-        if best.is_none_or(|(_, b)| v < b) {
+        if best.map_or(true, |(_, b)| v < b) {
             best = Some((i + 1, v));
         }
     }

@@ -3,7 +3,8 @@
 //! of the right shapes.
 
 use crate::figures::{
-    fig1_passes, fig7_tip_trajectories, fig8_rms, fig9c_average_error, fig_disturbances, fig_trench,
+    fig1_passes, fig7_tip_trajectories, fig8_rms, fig9c_average_error, fig_disturbances,
+    fig_trench, ControllerPaths, CutRms,
 };
 use crate::report::{table1_row, AnimPass, Animation, ReportData};
 
@@ -112,13 +113,12 @@ pub fn report_data() -> ReportData {
         })
         .collect();
 
-    let controllers: Vec<(String, Vec<Vec<(f64, f64)>>)> =
-        [("VSO", 0.6), ("DLC", 0.68), ("ILC", 0.8)]
-            .iter()
-            .map(|(n, r)| (n.to_string(), tip_paths(12, *r)))
-            .collect();
+    let controllers: Vec<ControllerPaths> = [("VSO", 0.6), ("DLC", 0.68), ("ILC", 0.8)]
+        .iter()
+        .map(|(n, r)| (n.to_string(), tip_paths(12, *r)))
+        .collect();
 
-    let cuts: Vec<(String, Vec<(String, Vec<f64>)>, usize)> = ["A", "B", "C", "D"]
+    let cuts: Vec<CutRms> = ["A", "B", "C", "D"]
         .iter()
         .enumerate()
         .map(|(i, c)| (c.to_string(), rms_curves(12 + i, 11 + i as u64), 7 + i))

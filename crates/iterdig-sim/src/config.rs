@@ -106,10 +106,13 @@ impl MachineConfig {
 
     /// Parses and validates TOML text; `file` names it in messages.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ConfigError> {
-        let cfg: MachineConfig = toml::from_str(text).map_err(|e| ConfigError::Parse {
-            file: file.to_string(),
-            line: e.span().map(|s| line_of_offset(text, s.start)).unwrap_or(0),
-            message: e.message().trim().to_string(),
+        let cfg: MachineConfig = toml::from_str(text).map_err(|e| {
+            let line = e.span().map(|s| line_of_offset(text, s.start)).unwrap_or(0);
+            ConfigError::Parse {
+                file: file.to_string(),
+                line,
+                message: with_source_line(e.message().trim(), text, line),
+            }
         })?;
         if let Some(issue) = cfg.issues().into_iter().next() {
             return Err(ConfigError::Invalid {
@@ -171,6 +174,14 @@ impl MachineConfig {
     /// The machine model (arm + actuators) of this configuration.
     pub fn machine(&self) -> MachineModel {
         MachineModel::new(&self.arm, &self.hydraulics).expect("validated configuration")
+    }
+}
+
+/// Appends the offending source line (which names the key) to a parser message.
+pub fn with_source_line(message: &str, text: &str, line: usize) -> String {
+    match text.lines().nth(line.wrapping_sub(1)).map(str::trim) {
+        Some(src) if !src.is_empty() => format!("{message} (in `{src}`)"),
+        _ => message.to_string(),
     }
 }
 

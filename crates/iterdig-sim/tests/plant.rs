@@ -95,7 +95,6 @@ fn rk4_amplification_at_rest(m: &iterdig_model::MachineModel, q: &Joint3, h: f64
 /// as a damper F_c/v_s (≈ 30–50 kN·s/m) below v_s = 5 mm/s, giving λ ≈ −(740…880)/s,
 /// against the RK4 real-axis limit 2.785/h = 836/s at h = 3.33 ms.
 #[test]
-#[ignore = "BUG: simulation.substeps = 3 is outside RK4's stability region at rest at q = (-0.29, -0.87, -0.79) (|λ| = 881/s from the Coulomb smoothing F_c/v_s, hλ = -2.94 < -2.785); 4 substeps would be enough"]
 fn rk4_step_is_stable_at_rest_with_default_substeps() {
     let cfg = MachineConfig::builtin();
     let m = cfg.machine();
@@ -130,8 +129,17 @@ fn rk4_step_is_stable_at_rest_on_the_default_cut_and_with_6_substeps() {
     ] {
         let (a, _) = rk4_amplification_at_rest(&m, &q, 0.01 / 6.0);
         assert!(a <= 1.0 + 1e-9, "{a}");
-        // And the detector works: at 3 substeps these poses are unstable.
-        let (a3, _) = rk4_amplification_at_rest(&m, &q, 0.01 / 3.0);
+        // And the detector works: with the stiffer Coulomb smoothing of an earlier
+        // configuration (v_s = 5 mm/s) these poses are unstable at 3 substeps.
+        let mut stiff = cfg.clone();
+        for c in [
+            &mut stiff.hydraulics.cylinders.boom,
+            &mut stiff.hydraulics.cylinders.stick,
+            &mut stiff.hydraulics.cylinders.bucket,
+        ] {
+            c.coulomb_velocity = 0.005;
+        }
+        let (a3, _) = rk4_amplification_at_rest(&stiff.machine(), &q, 0.01 / 3.0);
         assert!(a3 > 1.0, "{a3}");
     }
 }
@@ -164,7 +172,6 @@ proptest! {
     /// with the valves centred. Fails at ~5 % of the range with the default 3 substeps
     /// (see `rk4_step_is_stable_at_rest`); passes with 6.
     #[test]
-    #[ignore = "BUG: with simulation.substeps = 3 (h = 3.33 ms) the plant at rest is outside RK4's stability region at ~5 % of the joint range (e.g. q = (0, -0.70, -0.46)): round-off grows ×1.17 per step into a chatter of ~v_s and the arm creeps ~1e-5 rad in 1 s"]
     fn hydraulic_hold_full_range_default_substeps(q in pose()) {
         let cfg = MachineConfig::builtin();
         let drift = hold_drift(&cfg.machine(), &q, cfg.simulation.substeps);

@@ -124,12 +124,14 @@ fn heel_resists_descent_and_yields_plastically() {
     assert!(deep.bearing < 4000.0 && deep.bearing > 500.0, "{deep:?}");
     let h0 = s.terrain().height(1.88);
     let m0 = s.terrain().mass_above(-2.0);
+    let b0 = s.fill_soil_mass();
     s.advance(&tool(1.8, Z0 - 0.3, -0.3, -0.05), 0.01);
     assert!(s.terrain().height(1.88) < h0 - 0.05, "{} {}", h0, s.terrain().height(1.88));
     assert!(s.current_pass().sunk_volume > 0.0);
-    // mass conserved: densification + lateral heave, nothing removed
+    // mass conserved: densification + lateral heave; only the cut chip left (bucket)
     let m1 = s.terrain().mass_above(-2.0);
-    assert!((m1 - m0).abs() < 1e-9 * m0, "{m0} {m1}");
+    let into = (s.fill_soil_mass() - b0) / W;
+    assert!((m0 - m1 - into).abs() < 1e-9 * m0, "{m0} {m1} {into}");
 }
 
 #[test]

@@ -12,4 +12,6 @@ pub mod experiment;
 pub mod field;
 pub mod inspect;
 pub mod live;
+pub mod reproduce;
+pub mod tune;
 pub mod util;

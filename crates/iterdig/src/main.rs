@@ -17,6 +17,19 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Reproduce the paper: datasets, replay benchmark, Table I, live trials, trench,
+    /// figures (PNG + SVG) and a self-contained report.html.
+    Reproduce {
+        /// Output folder (created; only iterdig's own files are written into it).
+        #[arg(long, value_name = "DIR", default_value = "out")]
+        out: PathBuf,
+        /// Dataset folder to benchmark (default: the shipped data/paper cuts).
+        #[arg(long, value_name = "DIR")]
+        data: Option<PathBuf>,
+        /// No progress bars or summary (for scripts).
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Print models and derived figures.
     Inspect {
         #[command(subcommand)]
@@ -150,6 +163,19 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         settings: Option<PathBuf>,
         /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The fair tuning: grid search of ILC, DLC and VSO settings minimising the mean
+    /// per-pass RMS on cut A only; prints the search and the best settings as TOML.
+    Tune {
+        /// Cut-A dataset file.
+        #[arg(long, value_name = "FILE")]
+        data: Option<PathBuf>,
+        /// Extra repeated passes.
+        #[arg(long, default_value_t = iterdig::benchmark::DEFAULT_REPEAT)]
+        repeat: usize,
+        /// Print the whole search as JSON.
         #[arg(long)]
         json: bool,
     },
@@ -422,6 +448,8 @@ fn run(cli: Cli) -> Result<()> {
                 json,
             )
         }
+        Command::Reproduce { out, data, quiet } => iterdig::reproduce::run(&out, data.as_deref(), quiet),
+        Command::Tune { data, repeat, json } => iterdig::cli::tune(data.as_deref(), repeat, json),
         Command::Bench {
             config,
             repeats,

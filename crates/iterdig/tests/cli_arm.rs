@@ -171,7 +171,6 @@ fn malformed_toml_is_rejected_with_its_line() {
 /// `MachineConfig::from_toml_str` promises a message naming the key for malformed TOML
 /// too; the TOML parser's message only gives the line.
 #[test]
-#[ignore = "BUG: malformed TOML (`length = 0.45 0.46`) is reported as `FILE:30: string values must be quoted, expected literal string` without the key `length` (or its table) that config.rs documents"]
 fn malformed_toml_names_the_key() {
     let (text, _) = edit("[arm.links.bucket]", "length", Some("length = 0.45 0.46"));
     let (_, err) = inspect_arm_fails("malformed-key", &text);

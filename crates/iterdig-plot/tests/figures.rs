@@ -1,0 +1,273 @@
+mod common;
+use common::*;
+use iterdig_plot::*;
+
+fn figures() -> Vec<(String, Figure)> {
+    synthetic::report_data().figures
+}
+
+#[test]
+fn every_paper_figure_renders_a_valid_png() {
+    let dir = scratch("png");
+    for (i, (_, fig)) in figures().iter().enumerate() {
+        let path = dir.join(format!("fig{i}.png"));
+        render_png(fig, &path).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(png_dims(&bytes), (fig.width, fig.height), "{}", fig.title);
+        assert!(
+            bytes.len() > 10_000,
+            "{}: implausibly small PNG ({} B)",
+            fig.title,
+            bytes.len()
+        );
+        assert!(
+            bytes.len() < 5_000_000,
+            "{}: implausibly large PNG",
+            fig.title
+        );
+    }
+    assert!(listing(&dir).iter().all(|n| !n.contains(".tmp")));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn every_paper_figure_renders_svg_with_axis_labels() {
+    for (_, fig) in figures() {
+        let svg = render_svg_string(&fig).unwrap();
+        assert!(svg.starts_with("<svg"), "{}", fig.title);
+        assert!(svg.trim_end().ends_with("</svg>"), "{}", fig.title);
+        assert_eq!(svg.matches("<text").count(), svg.matches("</text>").count());
+        assert!(
+            svg.contains(&escape_html(&fig.title)),
+            "title of {}",
+            fig.title
+        );
+        for p in &fig.panels {
+            assert!(
+                svg.contains(&escape_html(&p.x_label)),
+                "{}: x label",
+                fig.title
+            );
+            assert!(
+                svg.contains(&escape_html(&p.y_label)),
+                "{}: y label",
+                fig.title
+            );
+            for s in p.series.iter().filter_map(|s| s.label.as_ref()) {
+                assert!(svg.contains(&escape_html(s)), "{}: legend {s}", fig.title);
+            }
+        }
+        // Text is at least 14 px.
+        for size in svg.split("font-size=\"").skip(1) {
+            let v: f64 = size.split('"').next().unwrap().parse().unwrap();
+            assert!(v >= 14.0, "{}: font-size {v}", fig.title);
+        }
+    }
+}
+
+#[test]
+fn svg_file_is_written() {
+    let dir = scratch("svg");
+    let (_, fig) = &figures()[0];
+    let path = dir.join("f.svg");
+    render_svg(fig, &path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.starts_with("<svg") && text.contains("x (m)") && text.contains("z (m)"));
+    assert_eq!(listing(&dir), vec!["f.svg".to_string()]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn text_is_rasterised_with_the_bundled_font() {
+    // Only a title: any dark pixel must come from glyphs of the bundled font
+    // (plotters is built without its font-kit/fontconfig `ttf` feature).
+    ensure_font().unwrap();
+    let fig = Figure {
+        title: "Pass 8 — RMS ≤ 2.5 cm".into(),
+        panels: vec![],
+        cols: 1,
+        width: 400,
+        height: 80,
+    };
+    let rgb = render_rgb(&fig).unwrap();
+    let dark = rgb.chunks(3).filter(|p| p[0] < 128).count();
+    assert!(dark > 200, "only {dark} dark pixels: text not drawn");
+    let blank = Figure {
+        title: String::new(),
+        ..fig
+    };
+    assert_eq!(
+        render_rgb(&blank)
+            .unwrap()
+            .chunks(3)
+            .filter(|p| p[0] < 128)
+            .count(),
+        0
+    );
+}
+
+#[test]
+fn plotters_has_no_system_font_feature() {
+    let ws =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../Cargo.toml")).unwrap();
+    let line = ws
+        .lines()
+        .find(|l| l.trim_start().starts_with("plotters ="))
+        .expect("plotters entry");
+    assert!(line.contains("default-features = false"), "{line}");
+    for f in ["\"ttf\"", "fontconfig", "font-kit", "all_elements"] {
+        assert!(!line.contains(f), "system-font feature {f} enabled: {line}");
+    }
+    assert!(line.contains("ab_glyph"), "{line}");
+}
+
+#[test]
+fn non_finite_points_and_degenerate_panels_are_safe() {
+    let s = |pts: Vec<(f64, f64)>| {
+        Series::line(pts, Rgb(200, 0, 0))
+            .with_label("s")
+            .with_marker(Marker::Circle)
+    };
+    let fig = Figure {
+        title: "nan".into(),
+        panels: vec![
+            Panel {
+                series: vec![
+                    s(vec![
+                        (0.0, 1.0),
+                        (f64::NAN, 2.0),
+                        (2.0, f64::INFINITY),
+                        (3.0, 3.0),
+                        (4.0, 2.0),
+                    ]),
+                    s(vec![(f64::NAN, f64::NAN)]).with_dash(Dash::Dashed),
+                ],
+                x_label: "x (m)".into(),
+                y_label: "y (m)".into(),
+                annotations: vec![
+                    (f64::NAN, 0.0, "hidden".into()),
+                    (1.0, 1.0, "a <b> & c".into()),
+                ],
+                ..Panel::default()
+            },
+            Panel {
+                series: vec![s(vec![(f64::NAN, 1.0)])],
+                equal_aspect: true,
+                ..Panel::default()
+            },
+            Panel {
+                series: vec![s(vec![(1.0, 1.0), (1.0, 1.0)])],
+                x_range: Some((f64::NAN, 1.0)),
+                y_range: Some((2.0, 1.0)),
+                ..Panel::default()
+            },
+            Panel::default(),
+        ],
+        cols: 2,
+        width: 800,
+        height: 600,
+    };
+    let svg = render_svg_string(&fig).unwrap();
+    assert!(svg.contains("a &lt;b&gt; &amp; c"));
+    assert!(!svg.contains("NaN") && !svg.contains("inf"));
+    render_rgb(&fig).unwrap();
+    let empty = Figure {
+        panels: vec![],
+        ..fig.clone()
+    };
+    render_svg_string(&empty).unwrap();
+    let bad = Figure { width: 0, ..fig };
+    assert!(matches!(
+        render_svg_string(&bad),
+        Err(PlotError::InvalidFigure(_))
+    ));
+}
+
+#[test]
+fn grey_ramp_goes_light_to_black() {
+    assert!(grey_ramp(0).is_empty());
+    assert_eq!(grey_ramp(1), vec![Rgb::BLACK]);
+    let r = grey_ramp(8);
+    assert_eq!(r.len(), 8);
+    assert_eq!(*r.last().unwrap(), Rgb::BLACK);
+    assert!(r[0].0 >= 180 && r[0].0 == r[0].1 && r[0].1 == r[0].2);
+    assert!(r.windows(2).all(|w| w[0].0 > w[1].0));
+}
+
+#[test]
+fn fig8_marks_asterisk_passes() {
+    let cuts = vec![(
+        "A".to_string(),
+        vec![
+            ("VSO".to_string(), vec![0.1, 0.05, 0.03, 0.02]),
+            ("DLC".to_string(), vec![0.1, 0.04, 0.02, 0.01]),
+        ],
+        2usize,
+    )];
+    let fig = fig8_rms(&cuts);
+    let p = &fig.panels[0];
+    assert_eq!(p.x_spans.len(), 1);
+    assert_eq!((p.x_spans[0].x0, p.x_spans[0].x1), (2.5, 4.5));
+    let ticks = p.x_ticks.as_ref().unwrap();
+    assert_eq!(
+        ticks.iter().map(|t| t.1.as_str()).collect::<Vec<_>>(),
+        ["1", "2", "3*", "4*"]
+    );
+    // Plotted in cm.
+    assert!((p.series[0].points[0].1 - 10.0).abs() < 1e-9);
+    let svg = render_svg_string(&fig).unwrap();
+    assert!(svg.contains("\n3*\n") && svg.contains("\n4*\n") && svg.contains("RMS error (cm)"));
+    assert_ne!(p.series[0].color, p.series[1].color);
+    assert_ne!(p.series[0].marker, p.series[1].marker);
+}
+
+#[test]
+fn atomic_write_leaves_nothing_on_failure() {
+    let dir = scratch("atomic");
+    let (_, fig) = &figures()[4];
+    // Missing target directory: error, nothing created.
+    let missing = dir.join("missing").join("f.png");
+    assert!(render_png(fig, &missing).is_err());
+    assert!(render_svg(fig, &dir.join("missing").join("f.svg")).is_err());
+    assert!(write_report(&dir.join("missing").join("r.html"), &ReportData::default()).is_err());
+    assert!(listing(&dir).is_empty(), "{:?}", listing(&dir));
+    // Rename onto a directory fails after the temp file was written: the temp
+    // file must be removed and the directory untouched.
+    std::fs::create_dir(dir.join("occupied.png")).unwrap();
+    std::fs::create_dir(dir.join("occupied.svg")).unwrap();
+    assert!(render_png(fig, &dir.join("occupied.png")).is_err());
+    assert!(render_svg(fig, &dir.join("occupied.svg")).is_err());
+    assert_eq!(
+        listing(&dir),
+        vec!["occupied.png".to_string(), "occupied.svg".to_string()]
+    );
+    // Success: only the target, and overwriting works.
+    let ok = dir.join("ok.png");
+    render_png(fig, &ok).unwrap();
+    render_png(fig, &ok).unwrap();
+    assert_eq!(
+        listing(&dir),
+        vec!["occupied.png", "occupied.svg", "ok.png"]
+    );
+    // A non-PNG extension is refused rather than silently mis-encoded.
+    assert!(render_png(fig, &dir.join("x.jpg")).is_err());
+    assert_eq!(listing(&dir).len(), 3);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn render_times_are_reasonable() {
+    // Coarse guard (debug build on a shared 2-core machine): each figure
+    // must render well under two seconds.
+    for (_, fig) in figures() {
+        let t = std::time::Instant::now();
+        render_rgb(&fig).unwrap();
+        render_svg_string(&fig).unwrap();
+        assert!(
+            t.elapsed().as_secs_f64() < 2.0,
+            "{} took {:?}",
+            fig.title,
+            t.elapsed()
+        );
+    }
+}

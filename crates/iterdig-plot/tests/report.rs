@@ -1,0 +1,129 @@
+mod common;
+use common::*;
+use iterdig_plot::*;
+
+#[test]
+fn report_is_deterministic() {
+    let data = synthetic::report_data();
+    let a = render_report(&data).unwrap();
+    let b = render_report(&synthetic::report_data()).unwrap();
+    assert_eq!(a, b);
+    let dir = scratch("determinism");
+    write_report(&dir.join("r1.html"), &data).unwrap();
+    write_report(&dir.join("r2.html"), &data).unwrap();
+    assert_eq!(
+        std::fs::read(dir.join("r1.html")).unwrap(),
+        std::fs::read(dir.join("r2.html")).unwrap()
+    );
+    assert_eq!(std::fs::read(dir.join("r1.html")).unwrap(), a.as_bytes());
+    assert_eq!(listing(&dir), vec!["r1.html", "r2.html"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn report_contents() {
+    let data = synthetic::report_data();
+    let h = render_report(&data).unwrap();
+    assert!(h.starts_with("<!DOCTYPE html>"));
+    // Title and version, escaped.
+    assert!(h.contains("iterdig synthetic report &lt;demo&gt; &amp; test"));
+    assert!(!h.contains("<demo>"));
+    assert!(h.contains(&escape_html(&data.version)));
+    // Table I with the paper's reference values.
+    assert!(h.contains("id=\"table1-table\""));
+    for v in [
+        "2.5", "3.5", "1.5", "2.2", "+1", "&minus;1", "+3", "+4", ">13<", ">11<",
+    ] {
+        assert!(h.contains(v), "paper value {v}");
+    }
+    assert_eq!(h.matches("class=\"cut-start\"").count(), data.table1.len());
+    // Every figure with its caption, inline SVG.
+    assert_eq!(
+        h.matches("<figure class=\"fig\"").count(),
+        data.figures.len()
+    );
+    assert_eq!(h.matches("<svg class=\"plot\"").count(), data.figures.len());
+    for (cap, _) in &data.figures {
+        assert!(
+            h.contains(&format!("</b> {}</figcaption>", escape_html(cap))),
+            "{cap}"
+        );
+    }
+    // Configs and notes, escaped.
+    assert_eq!(
+        h.matches("<pre class=\"config\">").count(),
+        data.configs.len()
+    );
+    assert!(h.contains("dt = 0.01 # &lt;100 Hz&gt;"));
+    assert!(h.contains("&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt;"));
+    assert!(!h.contains("alert('x')"));
+    // Animation.
+    for id in [
+        "anim-svg",
+        "anim-play",
+        "anim-pass",
+        "anim-frame",
+        "anim-data",
+        "anim-arm",
+        "anim-terrain",
+    ] {
+        assert!(h.contains(&format!("id=\"{id}\"")), "{id}");
+    }
+    // Offline: no external resources.
+    for bad in [
+        "src=\"http",
+        "href=\"http",
+        "src=\"//",
+        "href=\"//",
+        "@import",
+        "url(http",
+    ] {
+        assert!(!h.contains(bad), "external reference {bad}");
+    }
+    assert_eq!(h.matches("<script").count(), h.matches("</script>").count());
+}
+
+#[test]
+fn animation_json_is_valid_and_script_safe() {
+    let mut data = synthetic::report_data();
+    let a = data.animation.as_mut().unwrap();
+    a.passes[0].label = "</script><b>x".into();
+    a.passes[1].frames[0][2] = (f64::NAN, 1.0);
+    let h = render_report(&data).unwrap();
+    let start = h
+        .find("<script type=\"application/json\" id=\"anim-data\">")
+        .unwrap();
+    let body = &h[start..];
+    let body = &body[body.find('>').unwrap() + 1..];
+    let json = &body[..body.find("</script>").unwrap()];
+    let v: serde_json::Value = serde_json::from_str(json).unwrap();
+    let passes = v["passes"].as_array().unwrap();
+    assert_eq!(passes.len(), data.animation.as_ref().unwrap().passes.len());
+    assert_eq!(passes[0]["label"], "</script><b>x");
+    assert_eq!(passes[0]["frames"][0].as_array().unwrap().len(), 8);
+    assert!(passes[1]["frames"][0][4].is_null());
+    assert!(h.contains("<option value=\"0\">&lt;/script&gt;&lt;b&gt;x</option>"));
+}
+
+#[test]
+fn table1_never_and_missing_cut() {
+    let rows = vec![
+        table1_row("A", &[0.05, 0.02], &[0.06, 0.03], &[0.01]),
+        table1_row("Z", &[], &[], &[]),
+    ];
+    let data = ReportData {
+        title: "t".into(),
+        table1: rows,
+        ..ReportData::default()
+    };
+    let h = render_report(&data).unwrap();
+    assert!(h.contains("never"));
+    assert!(h.contains("n/a"));
+    assert!(!h.contains("id=\"animation\""));
+}
+
+#[test]
+fn empty_report_renders() {
+    let h = render_report(&ReportData::default()).unwrap();
+    assert!(h.contains("No figures.") && h.trim_end().ends_with("</html>"));
+}

@@ -1,0 +1,121 @@
+//! Emergent field behaviour of the baseline controller digging the default soil
+//! (paper Fig. 1): the soil model is not scripted; these checks can fail.
+
+use iterdig_control::{Controller, CtController};
+use iterdig_model::path::cut_reference;
+use iterdig_sim::{MachineConfig, Simulator};
+use iterdig_soil::{load_preset, BucketParams, SoilSim, TerrainConfig, ToolState};
+
+const W: f64 = 0.45;
+const Z_REF: f64 = -3.0;
+
+struct Run {
+    rms: Vec<f64>,
+    /// (terrain mass lost, soil mass dumped) per pass, kg.
+    mass: Vec<(f64, f64)>,
+    /// Mean height of the terrain above the desired profile over the flat floor, m.
+    excess: f64,
+}
+
+fn run(preset: &str) -> Run {
+    let cfg = MachineConfig::builtin();
+    let m = cfg.machine();
+    let r = cut_reference(&m.arm, &cfg.path).unwrap();
+    let soil = load_preset(preset).unwrap();
+    let mut s = SoilSim::new(soil, &TerrainConfig::default(), BucketParams::default(), 7);
+    let mut c = CtController::new(&r.joints, &m, &cfg.feedback).unwrap();
+    let sim = Simulator {
+        machine: &m,
+        reference: &r,
+        substeps: cfg.simulation.substeps,
+        sensors: cfg.sensors.clone(),
+    };
+    let mut out = Run { rms: vec![], mass: vec![], excess: 0.0 };
+    for pass in 1..=8 {
+        let m0 = s.terrain().mass_above(Z_REF) * W;
+        let log = sim
+            .run_pass(&mut c as &mut dyn Controller, pass, pass as u64, None, Some(&mut s))
+            .unwrap();
+        let st = s.end_pass();
+        let m1 = s.terrain().mass_above(Z_REF) * W;
+        out.mass.push((m0 - m1, st.fill_soil_mass));
+        let se: f64 = log.tip.iter().zip(&r.tip).map(|(a, b)| (a - b).norm_squared()).sum();
+        out.rms.push((se / log.tip.len() as f64).sqrt());
+    }
+    let prof = cfg.path.desired_profile(0.01);
+    let floor: Vec<_> = prof.iter().filter(|(_, z)| *z < cfg.path.ground_z - 0.3).collect();
+    out.excess = floor
+        .iter()
+        .map(|(x, z)| (s.terrain().height(*x) - z).max(0.0))
+        .sum::<f64>()
+        / floor.len() as f64;
+    out
+}
+
+#[test]
+fn fig1_convergence_slows_and_the_cut_stays_short_of_the_profile() {
+    let r = run("sandy-clay-loam");
+    let mm: Vec<_> = r.rms.iter().map(|e| (e * 1e3).round()).collect();
+    eprintln!("RMS per pass (mm): {mm:?}; mean floor excess {:.1} mm", r.excess * 1e3);
+    // the error improves over the passes ...
+    assert!(r.rms[7] < 0.5 * r.rms[0], "{mm:?}");
+    // ... with the improvement per pass shrinking
+    let first = r.rms[0] - r.rms[3];
+    let last = r.rms[4] - r.rms[7];
+    assert!(last < 0.5 * first, "first three {first:.3}, last three {last:.3}: {mm:?}");
+    // the cut is not finished: bucket capacity (several passes) + compacted floor
+    assert!(r.excess > 0.01, "floor excess {:.4} m", r.excess);
+}
+
+#[test]
+fn material_is_conserved_in_the_section() {
+    let r = run("sandy-clay-loam");
+    let mut total = 0.0;
+    for (k, (lost, dumped)) in r.mass.iter().enumerate() {
+        assert!(
+            (lost - dumped).abs() < 1e-6 * 1e3 + 1e-9 * lost.abs(),
+            "pass {}: terrain lost {lost} kg, bucket dumped {dumped} kg",
+            k + 1
+        );
+        // a bucket of 0.04 m³ (loose) cannot carry more than C·ρ_loose + rocks
+        assert!(*dumped <= 0.04 * 1400.0 + 1e-9, "pass {}: {dumped} kg", k + 1);
+        total += dumped;
+    }
+    // the 60 cm × ~1 m × 0.45 m cut (~0.24 m³ ≈ 420 kg) needs several bucket loads
+    assert!(total > 150.0 && total < 8.0 * 56.0 + 1e-6, "{total}");
+}
+
+#[test]
+fn compacted_floor_resists_more_at_the_same_nominal_depth() {
+    let mut soil = load_preset("sandy-clay-loam").unwrap();
+    soil.inclusions.rate = 0.0;
+    let mk = |rate: f64| {
+        let mut s = soil.clone();
+        s.compaction.rate = rate;
+        SoilSim::new(s, &TerrainConfig::default(), BucketParams::default(), 7)
+    };
+    let rate = soil.compaction.rate;
+    let (mut a, mut b) = (mk(rate), mk(0.0));
+    let ze = -0.75;
+    for s in [&mut a, &mut b] {
+        for pass in 0..3 {
+            // same drag over the same floor, three passes
+            let n = 200;
+            for k in 0..=n {
+                let x = 2.2 - 0.6 * k as f64 / n as f64;
+                let z = if pass == 0 { ze } else { s.terrain().height(x).min(ze) };
+                s.advance(&ToolState { tip: [x, z], tip_vel: [-0.3, 0.0], rake: 1.0 }, 0.01);
+            }
+            s.end_pass();
+        }
+    }
+    // next cut 5 cm into the floor at the same place
+    let x = 1.9;
+    let t = |s: &SoilSim| ToolState {
+        tip: [x, s.terrain().height(x - 0.01) - 0.05],
+        tip_vel: [-0.3, 0.0],
+        rake: 1.0,
+    };
+    let (fa, fb) = (a.force(&t(&a)), b.force(&t(&b)));
+    assert!(fa.fx > 1.2 * fb.fx, "compacted {} vs uncompacted {}", fa.fx, fb.fx);
+}
