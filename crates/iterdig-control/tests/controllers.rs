@@ -45,6 +45,7 @@ fn dlc_with_exact_inverse_converges_in_one_pass() {
         diff_half_width: 1,
         diff_order: 2,
         smooth_half_width: 0,
+        q_filter_hz: None,
     };
     let mut c = DlcController::new(&r, Arc::new(MODEL), &p_only(), &settings).unwrap();
     let e1 = run_pass(&mut c, MODEL, &r, &d, 1);
@@ -80,6 +81,7 @@ fn dlc_error_follows_the_disturbance_change_eq_10() {
         diff_half_width: 1,
         diff_order: 2,
         smooth_half_width: 0,
+        q_filter_hz: None,
     };
     let mut c = DlcController::new(&r, Arc::new(MODEL), &p_only(), &settings).unwrap();
     run_pass(&mut c, MODEL, &r, &d1, 1);

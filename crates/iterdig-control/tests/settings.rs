@@ -169,6 +169,7 @@ fn validation_names_key_value_and_range() {
         diff_half_width: 1,
         diff_order: 3,
         smooth_half_width: 0,
+        q_filter_hz: None,
     };
     assert!(dlc
         .validate()

@@ -52,6 +52,9 @@ pub trait Environment {
     /// Advances the environment state (terrain removal, fill, inclusions) by one
     /// control period after the arm moved.
     fn advance(&mut self, tool: &ToolKinematics, dt: f64);
+    /// Updates fast contact states (e.g. the mobilisation of the soil resistance) after
+    /// each integrator substep of length `h`; the default does nothing.
+    fn substep(&mut self, _tool: &ToolKinematics, _h: f64) {}
 }
 
 /// Joint torques of a tip force: τ = Jᵀ·F.
@@ -191,6 +194,7 @@ impl<'a> Simulator<'a> {
                         let f = e.tool_force(&tool);
                         let inputs = PlantInputs::new(servo, tip_force_torques(m, &state.q, &f));
                         state = rk4_step(m, &state, &inputs, h);
+                        e.substep(&ToolKinematics::of(m, &state.q, &state.qd), h);
                     }
                     check_finite(&state, time + dt, h)
                         .map_err(|source| PassError::NonFinite { pass, source })?;

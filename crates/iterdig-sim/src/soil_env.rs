@@ -38,6 +38,10 @@ impl Environment for SoilSim {
     fn advance(&mut self, tool: &ToolKinematics, dt: f64) {
         SoilSim::advance(self, &tool_state(tool), dt);
     }
+
+    fn substep(&mut self, tool: &ToolKinematics, h: f64) {
+        self.relax(&tool_state(tool), h);
+    }
 }
 
 /// A site seen from a machine whose base stands `x_offset` metres along the site's x
@@ -67,5 +71,10 @@ impl Environment for OffsetSoil<'_> {
     fn advance(&mut self, tool: &ToolKinematics, dt: f64) {
         let s = self.world(tool);
         self.soil.advance(&s, dt);
+    }
+
+    fn substep(&mut self, tool: &ToolKinematics, h: f64) {
+        let s = self.world(tool);
+        self.soil.relax(&s, h);
     }
 }

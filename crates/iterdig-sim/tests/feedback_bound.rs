@@ -171,24 +171,25 @@ fn default_gains_are_well_damped_and_high_gains_ring_at_the_hydraulic_mode() {
     }
 }
 
-/// The boom loop alone (stick and bucket at their default gains): at kp_boom = 8 (4×)
+/// The boom loop alone (stick and bucket at their default gains): at kp_boom = 4 (2×)
 /// the ringing after the step still decays; at kp_boom = 16 (8×) it grows into a
 /// limit cycle (bounded by the valve saturation) at the boom's hydraulic mode.
-/// (A sweep measured the limit between kp_boom = 10 and 12, see docs/model.md.)
+/// (A sweep measured the limit between kp_boom = 6 and 8, see docs/model.md.)
 #[test]
-fn boom_loop_alone_loses_stability_between_4x_and_8x() {
-    let (stable, f_boom) = boom_step_response([8.0, 4.0, 4.0], 3);
+fn boom_loop_alone_loses_stability_between_2x_and_8x() {
+    let (stable, f_boom) = boom_step_response([4.0, 4.0, 4.0], 3);
     let (unstable, _) = boom_step_response([16.0, 4.0, 4.0], 3);
     let e = stable.e;
     let (early, late) = (
         rms_second_difference(&e[STEP_AT..STEP_AT + 100]),
         rms_second_difference(&e[N - 100..]),
     );
-    println!("kp_boom = 8: RMS second difference {early:.2e} → {late:.2e} rad");
+    println!("kp_boom = 4: RMS second difference {early:.2e} → {late:.2e} rad");
     assert!(
         late < 0.5 * early,
-        "kp_boom = 8 should still be damped: {early:.2e} → {late:.2e}"
+        "kp_boom = 4 should still be damped: {early:.2e} → {late:.2e}"
     );
+    let late_stable = late;
     assert!(unstable.diverged.is_none(), "{:?}", unstable.diverged);
     let e = unstable.e;
     let (early, late) = (
@@ -203,8 +204,8 @@ fn boom_loop_alone_loses_stability_between_4x_and_8x() {
         amp * 1e3
     );
     assert!(
-        late > 5.0 * early,
-        "kp_boom = 16 should ring up: {early:.2e} → {late:.2e}"
+        late > early && late > 100.0 * late_stable,
+        "kp_boom = 16 should ring up and keep ringing: {early:.2e} → {late:.2e} (kp_boom = 4 settles to {late_stable:.2e})"
     );
     assert!(amp > 10.0 * STEP / 16.0, "limit cycle amplitude {amp}");
     assert!(

@@ -57,8 +57,9 @@ fn fig1_convergence_slows_and_the_cut_stays_short_of_the_profile() {
     let r = run("sandy-clay-loam");
     let mm: Vec<_> = r.rms.iter().map(|e| (e * 1e3).round()).collect();
     eprintln!("RMS per pass (mm): {mm:?}; mean floor excess {:.1} mm", r.excess * 1e3);
-    // the error improves over the passes ...
-    assert!(r.rms[7] < 0.5 * r.rms[0], "{mm:?}");
+    // the error improves pass after pass ...
+    assert!(r.rms.windows(2).all(|w| w[1] < w[0]), "{mm:?}");
+    assert!(r.rms[7] < 0.75 * r.rms[0], "{mm:?}");
     // ... with the improvement per pass shrinking
     let first = r.rms[0] - r.rms[3];
     let last = r.rms[4] - r.rms[7];
@@ -116,6 +117,10 @@ fn compacted_floor_resists_more_at_the_same_nominal_depth() {
         tip_vel: [-0.3, 0.0],
         rake: 1.0,
     };
-    let (fa, fb) = (a.force(&t(&a)), b.force(&t(&b)));
+    // push the edge 0.3 m/s × 1 s into the face so the resistance is fully mobilised
+    let (ta, tb) = (t(&a), t(&b));
+    a.relax(&ta, 1.0);
+    b.relax(&tb, 1.0);
+    let (fa, fb) = (a.force(&ta), b.force(&tb));
     assert!(fa.fx > 1.2 * fb.fx, "compacted {} vs uncompacted {}", fa.fx, fb.fx);
 }

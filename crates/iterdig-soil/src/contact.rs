@@ -31,8 +31,23 @@ pub struct BucketParams {
     pub lookahead: f64,
     /// Contact on/off smoothing length (m) (softplus of the penetration).
     pub contact_eps: f64,
-    /// Velocity regularisation (m/s): drag factor tanh(max(−vx, 0)/v_reg).
+    /// Kept for compatibility with older files; unused since the resistance is
+    /// mobilised by displacement (`mobilisation_length`, `heel_slip_length`).
     pub v_reg: f64,
+    /// Edge displacement into the face over which the cutting resistance is mobilised
+    /// (m): the soil ahead is loaded elastically before the failure wedge forms
+    /// (passive pressure needs a wall movement of ~1–5 % of its height; 15 mm for the
+    /// 0.2–0.6 m cuts here, an assumption). A stalled bucket stays loaded instead of
+    /// chattering, and the contact is a spring (≤ F/δ) rather than a stiff damper.
+    pub mobilisation_length: f64,
+    /// Slip displacement over which the heel's sliding friction reverses (Dahl), m.
+    pub heel_slip_length: f64,
+    /// Damping of the floor under the heel while it is pressed in (N·s/m): soil under
+    /// a footing deforms mostly plastically and does not give the energy back, so the
+    /// contact dissipates (a Hunt–Crossley-like term c·(penetration rate), faded in over
+    /// the first millimetres of penetration). Without it the lightly damped arm
+    /// bounces on the floor at its hydraulic resonance. ≈ critical for the tip mass.
+    pub floor_damping: f64,
     /// Admissible rake range (rad); the caller's rake is clamped to it.
     pub rake_min: f64,
     pub rake_max: f64,
@@ -42,6 +57,11 @@ pub struct BucketParams {
     pub heel_length: f64,
     /// Clearance angle of the bucket bottom behind the edge (rad).
     pub heel_clearance: f64,
+    /// Angle between the bucket's cutting face (edge → bucket joint, at rake α) and its
+    /// bottom plate behind the edge (rad). The bottom turns with the bucket: its
+    /// clearance angle to the horizontal is max(α − bottom_angle, heel_clearance), so
+    /// a bucket curled out to penetrate lifts its heel and a flat drag lets it bear.
+    pub bottom_angle: f64,
     /// Length of the bearing patch under the heel (footing width B, m).
     pub bearing_length: f64,
     /// Elastic stiffness of the floor under the heel (N/m), ≤ 1.2e5.
@@ -68,11 +88,15 @@ impl Default for BucketParams {
             lookahead: 0.01,
             contact_eps: 0.001,
             v_reg: 0.005,
+            mobilisation_length: 0.015,
+            heel_slip_length: 0.005,
+            floor_damping: 1.0e4,
             rake_min: 20f64.to_radians(),
             rake_max: 110f64.to_radians(),
             side_crescent: 0.0,
             heel_length: 0.08,
             heel_clearance: 8f64.to_radians(),
+            bottom_angle: 62f64.to_radians(),
             bearing_length: 0.02,
             floor_stiffness: 1.0e5,
             spill_length: 0.15,
@@ -177,6 +201,10 @@ pub struct SoilSim {
     heap_mass: f64,
     pass: u32,
     last_tip: Option<[f64; 2]>,
+    /// Mobilised fraction μ ∈ [0, 1] of the cutting (and heap) resistance.
+    mobil_cut: f64,
+    /// Dahl state ∈ [−1, 1] of the heel friction (sign of the sliding direction).
+    mobil_heel: f64,
     current: PassStats,
     history: Vec<PassStats>,
 }
@@ -222,6 +250,8 @@ impl SoilSim {
             heap_mass: 0.0,
             pass: 0,
             last_tip: None,
+            mobil_cut: 0.0,
+            mobil_heel: 0.0,
             current: PassStats::default(),
             history: Vec::new(),
         };
@@ -320,10 +350,16 @@ impl SoilSim {
 
     /// Heel geometry: (x_heel, penetration below the floor (m, may be < 0)).
     #[inline]
-    fn heel(&self, x: f64, z: f64) -> (f64, f64) {
+    fn heel(&self, x: f64, z: f64, rake: f64) -> (f64, f64) {
         let b = &self.bucket;
-        let xh = x + b.heel_length;
-        let zh = z + b.heel_length * b.heel_clearance.tan();
+        let clearance = if rake.is_finite() {
+            (rake - b.bottom_angle).clamp(b.heel_clearance, 80f64.to_radians())
+        } else {
+            b.heel_clearance
+        };
+        let (s, c) = clearance.sin_cos();
+        let xh = x + b.heel_length * c;
+        let zh = z + b.heel_length * s;
         (xh, self.terrain.height(xh) - zh)
     }
 
@@ -372,7 +408,7 @@ impl SoilSim {
         out.depth = d;
         let q = self.surcharge();
         out.surcharge = q;
-        let drag = (vx.min(0.0) * (-1.0 / b.v_reg)).tanh();
+        let drag = self.mobil_cut;
         let s = self.terrain.strength(xa, d);
         if d > 1e-7 && drag > 0.0 {
             let alpha = self.rake(tool.rake, &s);
@@ -391,18 +427,23 @@ impl SoilSim {
         }
 
         // --- heel bearing on the floor -------------------------------------------
-        let (xh, pen) = self.heel(x, z);
+        let (xh, pen) = self.heel(x, z, tool.rake);
         let pen = softplus(pen, b.contact_eps);
         if pen > 1e-9 {
             let sh = self.terrain.strength(xh, b.bearing_length);
             let y = self.bearing_yield(&sh, d);
-            let n = if y > 0.0 {
+            let elastic = if y > 0.0 {
                 y * (b.floor_stiffness * pen / y).tanh()
             } else {
                 0.0
             };
+            // Penetration rate ≈ −(heel vertical velocity); the heel moves with the edge.
+            let fade = pen / (pen + b.contact_eps);
+            // Capped at the plastic limit: yield is rate-independent, the damping only
+            // removes the elastic rebound.
+            let n = (elastic - b.floor_damping * tool.tip_vel[1] * fade).clamp(0.0, y.max(0.0));
             out.bearing = n;
-            out.bearing_fx = -sh.delta.tan() * n * (vx / b.v_reg).tanh();
+            out.bearing_fx = -sh.delta.tan() * n * self.mobil_heel;
         }
 
         // --- inclusions --------------------------------------------------------------
@@ -436,6 +477,31 @@ impl SoilSim {
         out.fx = out.cut_fx + out.heap_fx + out.bearing_fx + out.inclusion_fx;
         out.fz = out.cut_fz + out.bearing + out.inclusion_fz - out.fill_weight;
         out
+    }
+
+    /// Every integrator substep of length `h`: evolves the displacement-driven
+    /// mobilisation of the resistances with the edge velocity (exact for a velocity held
+    /// over the substep, hence unconditionally stable):
+    /// pushing into the face (vx < 0): μ ← 1 − (1 − μ)·e^{−|vx|h/δ_m};
+    /// backing off (vx > 0): μ ← max(0, μ − vx·h/δ_m) (elastic unloading);
+    /// heel friction (Dahl): m ← s + (m − s)·e^{−|vx|h/δ_h}, s = sign(vx).
+    pub fn relax(&mut self, tool: &ToolState, h: f64) {
+        let b = &self.bucket;
+        let vx = tool.tip_vel[0];
+        if !(vx.is_finite() && h > 0.0) {
+            return;
+        }
+        let dm = b.mobilisation_length.max(1e-6);
+        if vx < 0.0 {
+            self.mobil_cut = 1.0 - (1.0 - self.mobil_cut) * (vx * h / dm).exp();
+        } else {
+            self.mobil_cut = (self.mobil_cut - vx * h / dm).max(0.0);
+        }
+        let s = vx.signum();
+        if vx != 0.0 {
+            let dh = b.heel_slip_length.max(1e-6);
+            self.mobil_heel = s + (self.mobil_heel - s) * (-vx.abs() * h / dh).exp();
+        }
     }
 
     /// Once per control period: soil removal, fill and spill, floor compaction, heel
@@ -522,7 +588,7 @@ impl SoilSim {
         }
 
         // --- plastic yield of the floor under the heel -----------------------------
-        let (xh, pen) = self.heel(x, z);
+        let (xh, pen) = self.heel(x, z, tool.rake);
         if pen > 0.0 {
             let d = softplus(self.terrain.height(x - b.lookahead) - z, b.contact_eps);
             let sh = self.terrain.strength(xh, b.bearing_length);
@@ -644,6 +710,9 @@ impl SoilSim {
     /// Ends the pass: the bucket is emptied (dumped outside the cut), hooked roots are
     /// released, statistics are archived and returned. The terrain carries over.
     pub fn end_pass(&mut self) -> PassStats {
+        // The bucket leaves the soil: nothing stays mobilised.
+        self.mobil_cut = 0.0;
+        self.mobil_heel = 0.0;
         if self.heap_mass > 0.0 {
             let x = self.last_tip.map_or(self.terrain.x_of(0), |t| t[0]);
             self.dump_heap(x);

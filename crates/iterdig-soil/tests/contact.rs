@@ -97,6 +97,9 @@ fn compacted_floor_gives_more_force_than_fresh_soil() {
         s.end_pass();
     }
     let t = tool(1.95, Z0 - 0.13, -0.3, 0.0);
+    // the edge pushes into the face long enough to mobilise the full resistance
+    a.relax(&t, 1.0);
+    b.relax(&t, 1.0);
     let (fa, fb) = (a.force(&t), b.force(&t));
     assert!(fa.fx > 1.1 * fb.fx, "compacted {} fresh {}", fa.fx, fb.fx);
     // a second pass compacts more: κ = 1 − (1 − rate)²
@@ -117,7 +120,8 @@ fn heel_resists_descent_and_yields_plastically() {
     // edge 2 cm below the floor behind it: heel pen = 0.02 − 0.08·tan 8° = 8.8 mm
     let f = s.force(&tool(1.8, Z0 - 0.12, -0.3, -0.05));
     assert!(f.bearing > 300.0, "{f:?}");
-    assert!(f.bearing <= 1.0e5 * 0.0088 + 1.0);
+    // elastic part k·pen plus the floor damping c·(−vz) of the descent
+    assert!(f.bearing <= 1.0e5 * 0.0088 + 1.0e4 * 0.05 + 1.0, "{f:?}");
     // driving the edge much deeper makes the floor yield: force saturates, floor sinks
     let deep = s.force(&tool(1.8, Z0 - 0.3, -0.3, -0.05));
     // elastic would be 1e5 N/m × 0.189 m = 18.9 kN; the plastic limit is ~1–3 kN

@@ -90,25 +90,25 @@ pub fn tune(ctx: &Context, cut_a: &Dataset, repeat: usize) -> anyhow::Result<Tun
         f(&mut s);
         Context::new(ctx.cfg.clone(), s)
     };
-    for p in [0.25, 0.5, 1.0, 2.0, 4.0] {
-        for dd in [0.0, 0.05, 0.1, 0.2, 0.4] {
-            for q in [None, Some(2.0)] {
+    for p in [0.5, 1.0, 2.0, 4.0, 8.0] {
+        for dd in [0.0, 0.2, 0.4, 0.8, 1.6] {
+            for q in [None, Some(1.0), Some(2.0)] {
                 let ilc = IlcSettings { p: [p; 3], d: [dd; 3], q_filter_hz: q, ..ctx.controllers.ilc.clone() };
                 let label = format!("p = {p}, d = {dd}, q_filter_hz = {q:?}");
                 trials.push((ControllerKind::Ilc, label, clone_ctx(&|s| s.ilc = ilc.clone())?));
             }
         }
     }
-    for hw in [5, 10, 15, 20, 30] {
+    for hw in [3, 5, 10, 20] {
         for q in [None, Some(0.5), Some(1.0), Some(1.5), Some(2.0), Some(3.0)] {
             let dlc = DlcSettings { diff_half_width: hw, q_filter_hz: q, ..ctx.controllers.dlc.clone() };
             let label = format!("diff_half_width = {hw}, q_filter_hz = {q:?}");
             trials.push((ControllerKind::Dlc, label, clone_ctx(&|s| s.dlc = dlc.clone())?));
         }
     }
-    for tau in [0.01, 0.02, 0.05, 0.1] {
-        for pole in [5.0, 10.0, 20.0, 40.0, 80.0] {
-            for ge in [0.002, 0.01, 0.05] {
+    for tau in [0.005, 0.01, 0.02, 0.05] {
+        for pole in [10.0, 20.0, 40.0, 80.0, 160.0] {
+            for ge in [0.0005, 0.002, 0.01, 0.05] {
                 let js: Vec<VsoJointSettings> = (0..3)
                     .map(|j| VsoJointSettings::from_poles(d[j] * tau, d[j], pole, ge))
                     .collect();
