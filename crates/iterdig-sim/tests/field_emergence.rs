@@ -30,20 +30,38 @@ fn run(preset: &str) -> Run {
         substeps: cfg.simulation.substeps,
         sensors: cfg.sensors.clone(),
     };
-    let mut out = Run { rms: vec![], mass: vec![], excess: 0.0 };
+    let mut out = Run {
+        rms: vec![],
+        mass: vec![],
+        excess: 0.0,
+    };
     for pass in 1..=8 {
         let m0 = s.terrain().mass_above(Z_REF) * W;
         let log = sim
-            .run_pass(&mut c as &mut dyn Controller, pass, pass as u64, None, Some(&mut s))
+            .run_pass(
+                &mut c as &mut dyn Controller,
+                pass,
+                pass as u64,
+                None,
+                Some(&mut s),
+            )
             .unwrap();
         let st = s.end_pass();
         let m1 = s.terrain().mass_above(Z_REF) * W;
         out.mass.push((m0 - m1, st.fill_soil_mass));
-        let se: f64 = log.tip.iter().zip(&r.tip).map(|(a, b)| (a - b).norm_squared()).sum();
+        let se: f64 = log
+            .tip
+            .iter()
+            .zip(&r.tip)
+            .map(|(a, b)| (a - b).norm_squared())
+            .sum();
         out.rms.push((se / log.tip.len() as f64).sqrt());
     }
     let prof = cfg.path.desired_profile(0.01);
-    let floor: Vec<_> = prof.iter().filter(|(_, z)| *z < cfg.path.ground_z - 0.3).collect();
+    let floor: Vec<_> = prof
+        .iter()
+        .filter(|(_, z)| *z < cfg.path.ground_z - 0.3)
+        .collect();
     out.excess = floor
         .iter()
         .map(|(x, z)| (s.terrain().height(*x) - z).max(0.0))
@@ -56,14 +74,20 @@ fn run(preset: &str) -> Run {
 fn fig1_convergence_slows_and_the_cut_stays_short_of_the_profile() {
     let r = run("sandy-clay-loam");
     let mm: Vec<_> = r.rms.iter().map(|e| (e * 1e3).round()).collect();
-    eprintln!("RMS per pass (mm): {mm:?}; mean floor excess {:.1} mm", r.excess * 1e3);
+    eprintln!(
+        "RMS per pass (mm): {mm:?}; mean floor excess {:.1} mm",
+        r.excess * 1e3
+    );
     // the error improves pass after pass ...
     assert!(r.rms.windows(2).all(|w| w[1] < w[0]), "{mm:?}");
     assert!(r.rms[7] < 0.75 * r.rms[0], "{mm:?}");
     // ... with the improvement per pass shrinking
     let first = r.rms[0] - r.rms[3];
     let last = r.rms[4] - r.rms[7];
-    assert!(last < 0.5 * first, "first three {first:.3}, last three {last:.3}: {mm:?}");
+    assert!(
+        last < 0.5 * first,
+        "first three {first:.3}, last three {last:.3}: {mm:?}"
+    );
     // the cut is not finished: bucket capacity (several passes) + compacted floor
     assert!(r.excess > 0.01, "floor excess {:.4} m", r.excess);
 }
@@ -79,7 +103,11 @@ fn material_is_conserved_in_the_section() {
             k + 1
         );
         // a bucket of 0.04 m³ (loose) cannot carry more than C·ρ_loose + rocks
-        assert!(*dumped <= 0.04 * 1400.0 + 1e-9, "pass {}: {dumped} kg", k + 1);
+        assert!(
+            *dumped <= 0.04 * 1400.0 + 1e-9,
+            "pass {}: {dumped} kg",
+            k + 1
+        );
         total += dumped;
     }
     // the 60 cm × ~1 m × 0.45 m cut (~0.24 m³ ≈ 420 kg) needs several bucket loads
@@ -104,8 +132,19 @@ fn compacted_floor_resists_more_at_the_same_nominal_depth() {
             let n = 200;
             for k in 0..=n {
                 let x = 2.2 - 0.6 * k as f64 / n as f64;
-                let z = if pass == 0 { ze } else { s.terrain().height(x).min(ze) };
-                s.advance(&ToolState { tip: [x, z], tip_vel: [-0.3, 0.0], rake: 1.0 }, 0.01);
+                let z = if pass == 0 {
+                    ze
+                } else {
+                    s.terrain().height(x).min(ze)
+                };
+                s.advance(
+                    &ToolState {
+                        tip: [x, z],
+                        tip_vel: [-0.3, 0.0],
+                        rake: 1.0,
+                    },
+                    0.01,
+                );
             }
             s.end_pass();
         }
@@ -122,5 +161,10 @@ fn compacted_floor_resists_more_at_the_same_nominal_depth() {
     a.relax(&ta, 1.0);
     b.relax(&tb, 1.0);
     let (fa, fb) = (a.force(&ta), b.force(&tb));
-    assert!(fa.fx > 1.2 * fb.fx, "compacted {} vs uncompacted {}", fa.fx, fb.fx);
+    assert!(
+        fa.fx > 1.2 * fb.fx,
+        "compacted {} vs uncompacted {}",
+        fa.fx,
+        fb.fx
+    );
 }

@@ -98,7 +98,7 @@ fn rk4_amplification_at_rest(m: &iterdig_model::MachineModel, q: &Joint3, h: f64
 fn rk4_step_is_stable_at_rest_with_default_substeps() {
     let cfg = MachineConfig::builtin();
     let m = cfg.machine();
-    let q = Vector3::new(-0.2909, -0.8727, -0.7854);
+    let q = Vector3::new(-0.2909, -0.8727, -std::f64::consts::FRAC_PI_4);
     let (amp, lmax) = rk4_amplification_at_rest(&m, &q, 0.01 / cfg.simulation.substeps as f64);
     println!("|λ|max = {lmax:.1}/s, RK4 amplification {amp:.4}");
     assert!(
@@ -124,7 +124,7 @@ fn rk4_step_is_stable_at_rest_on_the_default_cut_and_with_6_substeps() {
     );
     assert!(worst.0 <= 1.0 + 1e-9);
     for q in [
-        Vector3::new(-0.2909, -0.8727, -0.7854),
+        Vector3::new(-0.2909, -0.8727, -std::f64::consts::FRAC_PI_4),
         Vector3::new(0.0, -0.7025, -0.4628),
     ] {
         let (a, _) = rk4_amplification_at_rest(&m, &q, 0.01 / 6.0);

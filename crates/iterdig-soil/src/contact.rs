@@ -623,10 +623,12 @@ impl SoilSim {
                     let before = j0.saturating_sub(nb);
                     let after = (j1 + nb).min(n - 1);
                     if j0 > 0 {
-                        self.terrain.deposit_mass(before, j0 - 1, 0.5 * displaced, false);
+                        self.terrain
+                            .deposit_mass(before, j0 - 1, 0.5 * displaced, false);
                     }
                     if j1 + 1 < n {
-                        self.terrain.deposit_mass(j1 + 1, after, 0.5 * displaced, false);
+                        self.terrain
+                            .deposit_mass(j1 + 1, after, 0.5 * displaced, false);
                     }
                     if j0 == 0 || j1 + 1 >= n {
                         // at a domain end put the share on the other side
@@ -702,7 +704,8 @@ impl SoilSim {
         let base = ((2.0 * a * l.phi.tan()).sqrt() / l.phi.tan().max(1e-3)).max(0.05);
         let j1 = self.terrain.index_of(x - b.lookahead);
         let j0 = self.terrain.index_of(x - b.lookahead - base);
-        self.terrain.deposit_mass(j0, j1, self.heap_mass / b.width, true);
+        self.terrain
+            .deposit_mass(j0, j1, self.heap_mass / b.width, true);
         self.current.spilled_ahead += self.heap_mass / l.density;
         self.heap_mass = 0.0;
     }

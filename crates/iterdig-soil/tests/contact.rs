@@ -107,7 +107,10 @@ fn compacted_floor_gives_more_force_than_fresh_soil() {
     drag_line(&mut a, [2.0, Z0 - 0.1], [1.9, Z0 - 0.1]);
     let k = a.terrain().cells()[a.terrain().index_of(1.95)].kappa;
     // (the settled layer is re-compacted together with a sliver of undisturbed soil)
-    assert!(k > rate && (k - (1.0 - (1.0 - rate).powi(2))).abs() < 0.02, "κ {k}");
+    assert!(
+        k > rate && (k - (1.0 - (1.0 - rate).powi(2))).abs() < 0.02,
+        "κ {k}"
+    );
 }
 
 #[test]
@@ -130,7 +133,12 @@ fn heel_resists_descent_and_yields_plastically() {
     let m0 = s.terrain().mass_above(-2.0);
     let b0 = s.fill_soil_mass();
     s.advance(&tool(1.8, Z0 - 0.3, -0.3, -0.05), 0.01);
-    assert!(s.terrain().height(1.88) < h0 - 0.05, "{} {}", h0, s.terrain().height(1.88));
+    assert!(
+        s.terrain().height(1.88) < h0 - 0.05,
+        "{} {}",
+        h0,
+        s.terrain().height(1.88)
+    );
     assert!(s.current_pass().sunk_volume > 0.0);
     // mass conserved: densification + lateral heave; only the cut chip left (bucket)
     let m1 = s.terrain().mass_above(-2.0);

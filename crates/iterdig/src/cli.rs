@@ -357,21 +357,37 @@ pub fn trench(
 
 /// `iterdig tune`.
 pub fn tune(data: Option<&Path>, repeat: usize, json: bool) -> anyhow::Result<()> {
-    let path = data.map(Path::to_path_buf).unwrap_or_else(|| default_data_dir().join("cut_A.csv"));
+    let path = data
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| default_data_dir().join("cut_A.csv"));
     let ds = read_dataset(&path).map_err(bad_input)?;
     let ctx = Context::builtin()?;
     let rep = crate::tune::tune(&ctx, &ds, repeat)?;
     if json {
         return print_json(&serde_json::to_value(&rep)?);
     }
-    println!("identified valve gain d (cmd per rad/s): {:?}", rep.valve_gain_d);
+    println!(
+        "identified valve gain d (cmd per rad/s): {:?}",
+        rep.valve_gain_d
+    );
     for c in ["ilc", "dlc", "vso"] {
-        println!("\n{c}: best of {} settings (mean RMS over the passes of {}, cm)", rep.trials.iter().filter(|t| t.controller == c).count(), path.display());
+        println!(
+            "\n{c}: best of {} settings (mean RMS over the passes of {}, cm)",
+            rep.trials.iter().filter(|t| t.controller == c).count(),
+            path.display()
+        );
         for t in rep.trials.iter().filter(|t| t.controller == c).take(5) {
             println!("  {:>7.3}  {}", t.score_m * 100.0, t.settings);
         }
     }
-    let best = ControllerSettings { ilc: rep.ilc, dlc: rep.dlc, vso: rep.vso };
-    println!("\n# best settings, for configs/controllers.toml:\n{}", toml::to_string(&best)?);
+    let best = ControllerSettings {
+        ilc: rep.ilc,
+        dlc: rep.dlc,
+        vso: rep.vso,
+    };
+    println!(
+        "\n# best settings, for configs/controllers.toml:\n{}",
+        toml::to_string(&best)?
+    );
     Ok(())
 }

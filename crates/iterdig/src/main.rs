@@ -448,7 +448,9 @@ fn run(cli: Cli) -> Result<()> {
                 json,
             )
         }
-        Command::Reproduce { out, data, quiet } => iterdig::reproduce::run(&out, data.as_deref(), quiet),
+        Command::Reproduce { out, data, quiet } => {
+            iterdig::reproduce::run(&out, data.as_deref(), quiet)
+        }
         Command::Tune { data, repeat, json } => iterdig::cli::tune(data.as_deref(), repeat, json),
         Command::Bench {
             config,

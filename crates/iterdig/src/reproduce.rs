@@ -5,15 +5,17 @@
 //! Only files named here are written into the output folder, each atomically
 //! (temporary file, then rename), and only after the whole computation succeeded.
 
-use crate::benchmark::{replay_all, table1, table1_json, table1_text, CutReplay, Table1Row, DEFAULT_REPEAT};
+use crate::benchmark::{
+    replay_all, table1, table1_json, table1_text, CutReplay, Table1Row, DEFAULT_REPEAT,
+};
 use crate::experiment::Context;
 use crate::field::{generate_cut, FieldRun, PAPER_CUTS};
 use crate::live::{live_trials, trench, LiveResult, TrenchResult, TrenchSpec};
+use indicatif::{ProgressBar, ProgressStyle};
 use iterdig_control::ControllerKind;
 use iterdig_io::{read_dataset_dir, write_atomic, Dataset};
 use iterdig_model::kinematics::forward_kinematics;
 use iterdig_plot as plot;
-use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -45,26 +47,44 @@ pub struct Reproduction {
 }
 
 fn stage(quiet: bool, msg: &str) -> ProgressBar {
-    let pb = if quiet { ProgressBar::hidden() } else { ProgressBar::new_spinner() };
-    pb.set_style(ProgressStyle::with_template("{spinner} {msg} [{elapsed_precise}]").unwrap_or_else(|_| ProgressStyle::default_spinner()));
+    let pb = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new_spinner()
+    };
+    pb.set_style(
+        ProgressStyle::with_template("{spinner} {msg} [{elapsed_precise}]")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
     pb.set_message(msg.to_string());
     pb.enable_steady_tick(std::time::Duration::from_millis(120));
     pb
 }
 
 /// Runs every experiment of the reproduction.
-pub fn compute(ctx: &Context, data_dir: Option<&Path>, quiet: bool) -> anyhow::Result<Reproduction> {
-    let pb = stage(quiet, "generating the four field cuts A–D (baseline controller in live soil)");
+pub fn compute(
+    ctx: &Context,
+    data_dir: Option<&Path>,
+    quiet: bool,
+) -> anyhow::Result<Reproduction> {
+    let pb = stage(
+        quiet,
+        "generating the four field cuts A–D (baseline controller in live soil)",
+    );
     let generated: Vec<(Dataset, FieldRun)> = {
         use rayon::prelude::*;
-        PAPER_CUTS.par_iter().map(|c| generate_cut(ctx, c)).collect::<anyhow::Result<_>>()?
+        PAPER_CUTS
+            .par_iter()
+            .map(|c| generate_cut(ctx, c))
+            .collect::<anyhow::Result<_>>()?
     };
     pb.finish_and_clear();
     let (fresh, field_runs): (Vec<Dataset>, Vec<FieldRun>) = generated.into_iter().unzip();
     let (datasets, shipped_match) = match data_dir {
         Some(dir) if dir.is_dir() => {
             let shipped = read_dataset_dir(dir).map_err(crate::error::bad_input)?;
-            let same = shipped.len() == fresh.len() && shipped.iter().zip(&fresh).all(|(a, b)| a == b);
+            let same =
+                shipped.len() == fresh.len() && shipped.iter().zip(&fresh).all(|(a, b)| a == b);
             (shipped, Some(same))
         }
         _ => (fresh, None),
@@ -74,14 +94,25 @@ pub fn compute(ctx: &Context, data_dir: Option<&Path>, quiet: bool) -> anyhow::R
     let replays = replay_all(ctx, &datasets, &[Ct, Ilc, Dlc, Vso], DEFAULT_REPEAT)?;
     let table = table1(&replays);
     pb.finish_and_clear();
-    let pb = stage(quiet, "live-soil trials: dlc and vso, 7 sites of sandy-clay-loam");
+    let pb = stage(
+        quiet,
+        "live-soil trials: dlc and vso, 7 sites of sandy-clay-loam",
+    );
     let soil = iterdig_soil::load_preset("sandy-clay-loam").map_err(crate::error::bad_input)?;
     let live = live_trials(ctx, &[Dlc, Vso], &soil, LIVE_CUTS, LIVE_PASSES, LIVE_SEED)?;
     pb.finish_and_clear();
     let pb = stage(quiet, "trench: 4 m × 0.8 m with dlc");
     let tr = trench(ctx, Dlc, &soil, &TrenchSpec::default(), TRENCH_SEED)?;
     pb.finish_and_clear();
-    Ok(Reproduction { datasets, shipped_match, field_runs, replays, table1: table, live, trench: tr })
+    Ok(Reproduction {
+        datasets,
+        shipped_match,
+        field_runs,
+        replays,
+        table1: table,
+        live,
+        trench: tr,
+    })
 }
 
 fn pts(v: &[iterdig_model::kinematics::Point2]) -> Vec<(f64, f64)> {
@@ -94,7 +125,8 @@ pub fn figures(ctx: &Context, r: &Reproduction) -> Vec<(String, String, plot::Fi
     let mut figs = Vec::new();
     // Fig. 1: the cut-A field passes of the baseline.
     let a = &r.field_runs[0];
-    let prof = |p: &[iterdig_soil::ProfilePoint]| p.iter().map(|q| (q.x, q.height)).collect::<Vec<_>>();
+    let prof =
+        |p: &[iterdig_soil::ProfilePoint]| p.iter().map(|q| (q.x, q.height)).collect::<Vec<_>>();
     let tips: Vec<Vec<(f64, f64)>> = a.logs.iter().map(|l| pts(&l.tip)).collect();
     figs.push((
         "fig1_passes".into(),
@@ -104,7 +136,10 @@ pub fn figures(ctx: &Context, r: &Reproduction) -> Vec<(String, String, plot::Fi
     let n = ctx.reference.joints.len();
     let time: Vec<f64> = (0..n).map(|i| i as f64 * ctx.reference.joints.dt).collect();
     let per_pass = |d: &Dataset| -> Vec<[Vec<f64>; 3]> {
-        d.passes.iter().map(|p| std::array::from_fn(|j| p.iter().map(|v| v[j]).collect())).collect()
+        d.passes
+            .iter()
+            .map(|p| std::array::from_fn(|j| p.iter().map(|v| v[j]).collect()))
+            .collect()
     };
     figs.push((
         "fig2_disturbances_A".into(),
@@ -117,7 +152,9 @@ pub fn figures(ctx: &Context, r: &Reproduction) -> Vec<(String, String, plot::Fi
         .datasets
         .iter()
         .map(|d| {
-            let mut p = plot::fig_disturbances(&time, &per_pass(d), &d.name).panels.remove(0);
+            let mut p = plot::fig_disturbances(&time, &per_pass(d), &d.name)
+                .panels
+                .remove(0);
             p.title = format!("cut {} — boom", d.name);
             p
         })
@@ -128,10 +165,15 @@ pub fn figures(ctx: &Context, r: &Reproduction) -> Vec<(String, String, plot::Fi
     figs.push(("fig5a_disturbances".into(), "Fig. 5a — disturbances recovered from the four cuts, boom joint only, first pass light grey to last pass black.".into(), f5));
     // Fig. 7: tip trajectories under cut D.
     if let Some(d) = r.replays.iter().find(|c| c.cut == "D").or(r.replays.last()) {
-        let ctrls: Vec<(String, Vec<Vec<(f64, f64)>>)> = ["ilc", "dlc", "vso"]
+        let ctrls: Vec<plot::ControllerPaths> = ["ilc", "dlc", "vso"]
             .iter()
             .filter_map(|k| d.runs.iter().find(|x| x.controller == *k))
-            .map(|x| (x.controller.to_uppercase(), x.tips.iter().map(|t| pts(t)).collect()))
+            .map(|x| {
+                (
+                    x.controller.to_uppercase(),
+                    x.tips.iter().map(|t| pts(t)).collect(),
+                )
+            })
             .collect();
         figs.push((
             "fig7_tip_trajectories".into(),
@@ -140,19 +182,27 @@ pub fn figures(ctx: &Context, r: &Reproduction) -> Vec<(String, String, plot::Fi
         ));
     }
     // Fig. 8: RMS per pass.
-    let cuts: Vec<(String, Vec<(String, Vec<f64>)>, usize)> = r
+    let cuts: Vec<plot::CutRms> = r
         .replays
         .iter()
         .map(|c| {
             (
                 c.cut.clone(),
-                c.runs.iter().filter(|x| x.controller != "ct").map(|x| (x.controller.to_uppercase(), x.rms_m.clone())).collect(),
+                c.runs
+                    .iter()
+                    .filter(|x| x.controller != "ct")
+                    .map(|x| (x.controller.to_uppercase(), x.rms_m.clone()))
+                    .collect(),
                 c.recorded_passes,
             )
         })
         .collect();
     figs.push(("fig8_rms".into(), format!("Fig. 8 — RMS distance between the bucket tip and the reference per pass; passes after M repeat the last recorded disturbance ({DEFAULT_REPEAT} asterisk passes)."), plot::fig8_rms(&cuts)));
-    let series: Vec<(String, Vec<f64>)> = r.live.iter().map(|l| (l.controller.to_uppercase(), l.mean_rms_m.clone())).collect();
+    let series: Vec<(String, Vec<f64>)> = r
+        .live
+        .iter()
+        .map(|l| (l.controller.to_uppercase(), l.mean_rms_m.clone()))
+        .collect();
     figs.push(("fig9c_live".into(), format!("Fig. 9c — average RMS tip error per pass over {LIVE_CUTS} cuts at seeded sandy-clay-loam sites (rocks more frequent with depth), DLC vs VSO."), plot::fig9c_average_error(&series)));
     figs.push((
         "trench".into(),
@@ -189,13 +239,27 @@ fn animation(ctx: &Context, run: &FieldRun) -> plot::Animation {
 }
 
 /// Writes figures, JSON results and the report into `out`; returns the written paths.
-pub fn write_outputs(ctx: &Context, r: &Reproduction, out: &Path, quiet: bool) -> anyhow::Result<Vec<PathBuf>> {
+pub fn write_outputs(
+    ctx: &Context,
+    r: &Reproduction,
+    out: &Path,
+    quiet: bool,
+) -> anyhow::Result<Vec<PathBuf>> {
     let figs = figures(ctx, r);
     let fig_dir = out.join("figures");
-    std::fs::create_dir_all(&fig_dir).map_err(|e| crate::error::bad_input(format!("{}: cannot create folder: {e}", fig_dir.display())))?;
+    std::fs::create_dir_all(&fig_dir).map_err(|e| {
+        crate::error::bad_input(format!("{}: cannot create folder: {e}", fig_dir.display()))
+    })?;
     let mut written = Vec::new();
-    let pb = if quiet { ProgressBar::hidden() } else { ProgressBar::new(figs.len() as u64) };
-    pb.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} figures {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    let pb = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(figs.len() as u64)
+    };
+    pb.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} figures {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     for (stem, _, fig) in &figs {
         pb.set_message(stem.clone());
         let png = fig_dir.join(format!("{stem}.png"));
@@ -213,15 +277,28 @@ pub fn write_outputs(ctx: &Context, r: &Reproduction, out: &Path, quiet: bool) -
         Ok(p)
     };
     written.push(json("table1.json", table1_json(&r.table1))?);
-    written.push(json("replay.json", serde_json::Value::Array(r.replays.iter().map(|c| c.to_json()).collect()))?);
+    written.push(json(
+        "replay.json",
+        serde_json::Value::Array(r.replays.iter().map(|c| c.to_json()).collect()),
+    )?);
     written.push(json("live.json", serde_json::to_value(&r.live)?)?);
     written.push(json("trench.json", serde_json::to_value(&r.trench)?)?);
     let table_rows: Vec<plot::Table1Row> = r
         .table1
         .iter()
         .map(|t| {
-            let e = |l: &crate::benchmark::LearnerEntry| plot::Table1Entry { pass: l.pass, extra_passes: l.extra_passes, rms_m: l.rms_m };
-            plot::Table1Row { cut: t.cut.clone(), vso_pass: Some(t.vso_pass), vso_rms_m: Some(t.vso_rms_m), dlc: e(&t.dlc), ilc: e(&t.ilc) }
+            let e = |l: &crate::benchmark::LearnerEntry| plot::Table1Entry {
+                pass: l.pass,
+                extra_passes: l.extra_passes,
+                rms_m: l.rms_m,
+            };
+            plot::Table1Row {
+                cut: t.cut.clone(),
+                vso_pass: Some(t.vso_pass),
+                vso_rms_m: Some(t.vso_rms_m),
+                dlc: e(&t.dlc),
+                ilc: e(&t.ilc),
+            }
         })
         .collect();
     let seeds = PAPER_CUTS
@@ -238,7 +315,14 @@ pub fn write_outputs(ctx: &Context, r: &Reproduction, out: &Path, quiet: bool) -
         "RMS = time-aligned RMS distance between the bucket tip and the reference tip over the pass (docs/benchmark.md).".to_string(),
     ];
     if let Some(m) = r.shipped_match {
-        notes.push(format!("Regenerated datasets equal the shipped data/paper files: {}.", if m { "yes" } else { "NO — the benchmark used the shipped files" }));
+        notes.push(format!(
+            "Regenerated datasets equal the shipped data/paper files: {}.",
+            if m {
+                "yes"
+            } else {
+                "NO — the benchmark used the shipped files"
+            }
+        ));
     }
     notes.push(format!(
         "Trench: {} cuts, passes per cut {:?}, final profile RMS error {:.1} cm, max above desired {:.1} cm.",
@@ -251,8 +335,14 @@ pub fn write_outputs(ctx: &Context, r: &Reproduction, out: &Path, quiet: bool) -
         table1: table_rows,
         figures: figs.into_iter().map(|(_, cap, f)| (cap, f)).collect(),
         configs: vec![
-            ("configs/pc05.toml (machine)".into(), toml::to_string(&ctx.cfg)?),
-            ("configs/controllers.toml (controllers)".into(), toml::to_string(&ctx.controllers)?),
+            (
+                "configs/pc05.toml (machine)".into(),
+                toml::to_string(&ctx.cfg)?,
+            ),
+            (
+                "configs/controllers.toml (controllers)".into(),
+                toml::to_string(&ctx.controllers)?,
+            ),
             ("seeds".into(), seeds),
         ],
         notes,
@@ -271,15 +361,29 @@ pub fn run(out: &Path, data: Option<&Path>, quiet: bool) -> anyhow::Result<()> {
     let default_dir = crate::cli::default_data_dir();
     let dir = data.map(Path::to_path_buf).unwrap_or(default_dir);
     let r = compute(&ctx, Some(&dir), quiet)?;
-    std::fs::create_dir_all(out).map_err(|e| crate::error::bad_input(format!("{}: cannot create folder: {e}", out.display())))?;
+    std::fs::create_dir_all(out).map_err(|e| {
+        crate::error::bad_input(format!("{}: cannot create folder: {e}", out.display()))
+    })?;
     let written = write_outputs(&ctx, &r, out, quiet)?;
     if !quiet {
         print!("{}", table1_text(&r.table1));
         if let Some(m) = r.shipped_match {
-            println!("datasets: regenerated cuts {} the shipped {}", if m { "match" } else { "DIFFER FROM" }, dir.display());
+            println!(
+                "datasets: regenerated cuts {} the shipped {}",
+                if m { "match" } else { "DIFFER FROM" },
+                dir.display()
+            );
         }
-        println!("wrote {} files into {} in {:.1} s:", written.len(), out.display(), t0.elapsed().as_secs_f64());
-        println!("  {}  (open in a browser)", out.join("report.html").display());
+        println!(
+            "wrote {} files into {} in {:.1} s:",
+            written.len(),
+            out.display(),
+            t0.elapsed().as_secs_f64()
+        );
+        println!(
+            "  {}  (open in a browser)",
+            out.join("report.html").display()
+        );
         println!("  {}/  (PNG + SVG)", out.join("figures").display());
         println!("  table1.json, replay.json, live.json, trench.json");
     }

@@ -10,7 +10,9 @@
 //! layer γe).
 
 use crate::experiment::{replay, Context};
-use iterdig_control::{ControllerKind, CtController, DlcSettings, IlcSettings, VsoJointSettings, VsoSettings};
+use iterdig_control::{
+    ControllerKind, CtController, DlcSettings, IlcSettings, VsoJointSettings, VsoSettings,
+};
 use iterdig_io::Dataset;
 use iterdig_model::{Joint3, JointTrajectory};
 use rayon::prelude::*;
@@ -50,9 +52,23 @@ pub fn identify_valve_gain(ctx: &Context, step: f64) -> anyhow::Result<[f64; 3]>
     let mid = r.joints.len() / 2;
     let n = 100;
     let q0 = r.joints.q[mid];
-    let traj = JointTrajectory { dt: r.joints.dt, q: vec![q0; n], qd: vec![Joint3::zeros(); n], qdd: vec![Joint3::zeros(); n] };
-    let hold = iterdig_model::path::CutReference { joints: traj.clone(), tip: vec![r.tip[mid]; n], attack: vec![r.attack[mid]; n] };
-    let sim = iterdig_sim::Simulator { machine: &ctx.machine, reference: &hold, substeps: ctx.cfg.simulation.substeps, sensors: ctx.cfg.sensors.clone() };
+    let traj = JointTrajectory {
+        dt: r.joints.dt,
+        q: vec![q0; n],
+        qd: vec![Joint3::zeros(); n],
+        qdd: vec![Joint3::zeros(); n],
+    };
+    let hold = iterdig_model::path::CutReference {
+        joints: traj.clone(),
+        tip: vec![r.tip[mid]; n],
+        attack: vec![r.attack[mid]; n],
+    };
+    let sim = iterdig_sim::Simulator {
+        machine: &ctx.machine,
+        reference: &hold,
+        substeps: ctx.cfg.simulation.substeps,
+        sensors: ctx.cfg.sensors.clone(),
+    };
     let mut d = [0.0; 3];
     for j in 0..3 {
         let mut fb = ctx.cfg.feedback.clone();
@@ -75,7 +91,11 @@ fn score(ctx: &Context, kind: ControllerKind, data: &Dataset, repeat: usize) -> 
     match replay(ctx, kind, data, repeat) {
         Ok(r) => {
             let s = r.rms_m.iter().sum::<f64>() / r.rms_m.len() as f64;
-            if s.is_finite() { s } else { f64::INFINITY }
+            if s.is_finite() {
+                s
+            } else {
+                f64::INFINITY
+            }
         }
         Err(_) => f64::INFINITY,
     }
@@ -85,25 +105,43 @@ fn score(ctx: &Context, kind: ControllerKind, data: &Dataset, repeat: usize) -> 
 pub fn tune(ctx: &Context, cut_a: &Dataset, repeat: usize) -> anyhow::Result<TuneReport> {
     let d = identify_valve_gain(ctx, 0.1)?;
     let mut trials: Vec<(ControllerKind, String, Context)> = Vec::new();
-    let clone_ctx = |f: &dyn Fn(&mut crate::experiment::ControllerSettings)| -> anyhow::Result<Context> {
-        let mut s = ctx.controllers.clone();
-        f(&mut s);
-        Context::new(ctx.cfg.clone(), s)
-    };
+    let clone_ctx =
+        |f: &dyn Fn(&mut crate::experiment::ControllerSettings)| -> anyhow::Result<Context> {
+            let mut s = ctx.controllers.clone();
+            f(&mut s);
+            Context::new(ctx.cfg.clone(), s)
+        };
     for p in [0.5, 1.0, 2.0, 4.0, 8.0] {
         for dd in [0.0, 0.2, 0.4, 0.8, 1.6] {
             for q in [None, Some(1.0), Some(2.0)] {
-                let ilc = IlcSettings { p: [p; 3], d: [dd; 3], q_filter_hz: q, ..ctx.controllers.ilc.clone() };
+                let ilc = IlcSettings {
+                    p: [p; 3],
+                    d: [dd; 3],
+                    q_filter_hz: q,
+                    ..ctx.controllers.ilc.clone()
+                };
                 let label = format!("p = {p}, d = {dd}, q_filter_hz = {q:?}");
-                trials.push((ControllerKind::Ilc, label, clone_ctx(&|s| s.ilc = ilc.clone())?));
+                trials.push((
+                    ControllerKind::Ilc,
+                    label,
+                    clone_ctx(&|s| s.ilc = ilc.clone())?,
+                ));
             }
         }
     }
     for hw in [3, 5, 10, 20] {
         for q in [None, Some(0.5), Some(1.0), Some(1.5), Some(2.0), Some(3.0)] {
-            let dlc = DlcSettings { diff_half_width: hw, q_filter_hz: q, ..ctx.controllers.dlc.clone() };
+            let dlc = DlcSettings {
+                diff_half_width: hw,
+                q_filter_hz: q,
+                ..ctx.controllers.dlc.clone()
+            };
             let label = format!("diff_half_width = {hw}, q_filter_hz = {q:?}");
-            trials.push((ControllerKind::Dlc, label, clone_ctx(&|s| s.dlc = dlc.clone())?));
+            trials.push((
+                ControllerKind::Dlc,
+                label,
+                clone_ctx(&|s| s.dlc = dlc.clone())?,
+            ));
         }
     }
     for tau in [0.005, 0.01, 0.02, 0.05] {
@@ -112,7 +150,11 @@ pub fn tune(ctx: &Context, cut_a: &Dataset, repeat: usize) -> anyhow::Result<Tun
                 let js: Vec<VsoJointSettings> = (0..3)
                     .map(|j| VsoJointSettings::from_poles(d[j] * tau, d[j], pole, ge))
                     .collect();
-                let vso = VsoSettings { boom: js[0], stick: js[1], bucket: js[2] };
+                let vso = VsoSettings {
+                    boom: js[0],
+                    stick: js[1],
+                    bucket: js[2],
+                };
                 if vso.validate().is_err() {
                     continue;
                 }
@@ -121,11 +163,18 @@ pub fn tune(ctx: &Context, cut_a: &Dataset, repeat: usize) -> anyhow::Result<Tun
             }
         }
     }
-    let scores: Vec<f64> = trials.par_iter().map(|(k, _, c)| score(c, *k, cut_a, repeat)).collect();
+    let scores: Vec<f64> = trials
+        .par_iter()
+        .map(|(k, _, c)| score(c, *k, cut_a, repeat))
+        .collect();
     let mut out: Vec<Trial> = trials
         .iter()
         .zip(&scores)
-        .map(|((k, l, _), s)| Trial { controller: k.name().into(), settings: l.clone(), score_m: *s })
+        .map(|((k, l, _), s)| Trial {
+            controller: k.name().into(),
+            settings: l.clone(),
+            score_m: *s,
+        })
         .collect();
     let best = |kind: ControllerKind| {
         trials
@@ -136,7 +185,21 @@ pub fn tune(ctx: &Context, cut_a: &Dataset, repeat: usize) -> anyhow::Result<Tun
             .map(|((_, _, c), _)| c.controllers.clone())
             .expect("grid not empty")
     };
-    let (bi, bd, bv) = (best(ControllerKind::Ilc), best(ControllerKind::Dlc), best(ControllerKind::Vso));
-    out.sort_by(|a, b| a.controller.cmp(&b.controller).then(a.score_m.total_cmp(&b.score_m)));
-    Ok(TuneReport { valve_gain_d: d, trials: out, ilc: bi.ilc, dlc: bd.dlc, vso: bv.vso })
+    let (bi, bd, bv) = (
+        best(ControllerKind::Ilc),
+        best(ControllerKind::Dlc),
+        best(ControllerKind::Vso),
+    );
+    out.sort_by(|a, b| {
+        a.controller
+            .cmp(&b.controller)
+            .then(a.score_m.total_cmp(&b.score_m))
+    });
+    Ok(TuneReport {
+        valve_gain_d: d,
+        trials: out,
+        ilc: bi.ilc,
+        dlc: bd.dlc,
+        vso: bv.vso,
+    })
 }

@@ -262,8 +262,8 @@ fn inspect_dynamics_json() {
     let qdd = [1.0, -2.0, 3.0];
     for i in 0..3 {
         assert!(m[i][i] > 0.0);
-        for j in 0..3 {
-            assert!((m[i][j] - m[j][i]).abs() < 1e-9);
+        for (j, row) in m.iter().enumerate() {
+            assert!((m[i][j] - row[i]).abs() < 1e-9);
         }
         // τ = M q̈ + v + g.
         let t = (0..3).map(|j| m[i][j] * qdd[j]).sum::<f64>() + c[i] + g[i];
