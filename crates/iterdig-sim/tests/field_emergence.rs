@@ -80,13 +80,15 @@ fn fig1_convergence_slows_and_the_cut_stays_short_of_the_profile() {
     );
     // the error improves pass after pass ...
     assert!(r.rms.windows(2).all(|w| w[1] < w[0]), "{mm:?}");
-    assert!(r.rms[7] < 0.75 * r.rms[0], "{mm:?}");
-    // ... with the improvement per pass shrinking
-    let first = r.rms[0] - r.rms[3];
-    let last = r.rms[4] - r.rms[7];
+    assert!(r.rms[7] < 0.5 * r.rms[0], "{mm:?}");
+    // ... until the convergence vanishes: the last pass gains less than a fifth of the
+    // mean gain of the passes before it (the arm's force limit at 70 bar against the
+    // compacted floor, as in the paper's Fig. 1)
+    let mean_gain = (r.rms[0] - r.rms[6]) / 6.0;
+    let last_gain = r.rms[6] - r.rms[7];
     assert!(
-        last < 0.5 * first,
-        "first three {first:.3}, last three {last:.3}: {mm:?}"
+        last_gain < 0.2 * mean_gain,
+        "last gain {last_gain:.3} m vs mean {mean_gain:.3} m: {mm:?}"
     );
     // the cut is not finished: bucket capacity (several passes) + compacted floor
     assert!(r.excess > 0.01, "floor excess {:.4} m", r.excess);
@@ -102,16 +104,21 @@ fn material_is_conserved_in_the_section() {
             "pass {}: terrain lost {lost} kg, bucket dumped {dumped} kg",
             k + 1
         );
-        // a bucket of 0.04 m³ (loose) cannot carry more than C·ρ_loose + rocks
+        // a bucket of 0.04 m³ (loose) carries at most C·ρ_loose, plus the heap in front
+        // of its lip that the final curl scoops: at most H²/(2·tan φ_loose)·w·ρ_loose
+        let b = BucketParams::default();
+        let loose = load_preset("sandy-clay-loam").unwrap().loose;
+        let heap_max = b.heap_height.powi(2) / (2.0 * loose.phi.tan()) * b.width * loose.density;
+        let bound = b.capacity * loose.density + heap_max;
         assert!(
-            *dumped <= 0.04 * 1400.0 + 1e-9,
-            "pass {}: {dumped} kg",
+            *dumped <= bound + 1e-9,
+            "pass {}: {dumped} kg > {bound} kg",
             k + 1
         );
         total += dumped;
     }
     // the 60 cm × ~1 m × 0.45 m cut (~0.24 m³ ≈ 420 kg) needs several bucket loads
-    assert!(total > 150.0 && total < 8.0 * 56.0 + 1e-6, "{total}");
+    assert!(total > 150.0, "{total}");
 }
 
 #[test]

@@ -716,14 +716,14 @@ impl SoilSim {
         // The bucket leaves the soil: nothing stays mobilised.
         self.mobil_cut = 0.0;
         self.mobil_heel = 0.0;
-        if self.heap_mass > 0.0 {
-            let x = self.last_tip.map_or(self.terrain.x_of(0), |t| t[0]);
-            self.dump_heap(x);
-        }
+        // The pass ends with the bucket curled out of the cut (the path's exit): the
+        // heap still in front of the lip is scooped with it and dumped outside the
+        // section with the fill (a heaped load).
+        let scooped = std::mem::take(&mut self.heap_mass);
         let mut st = self.current;
         st.pass = self.pass;
-        st.fill_mass = self.fill_mass;
-        st.fill_soil_mass = self.soil_mass;
+        st.fill_mass = self.fill_mass + scooped;
+        st.fill_soil_mass = self.soil_mass + scooped;
         st.fill_volume = self.fill_volume;
         self.history.push(st);
         self.fill_volume = 0.0;

@@ -75,15 +75,15 @@ fn removal_leaves_edge_height_and_conserves_mass() {
     // the overflow lies in the trench as loose soil (behind the bucket, and the heap)
     let loose = s.terrain().cells().iter().filter(|c| c.loose > 0.0).count();
     assert!(loose > 10);
+    let heap = s.heap_mass();
     let stats = s.end_pass();
     assert_eq!(s.fill_mass(), 0.0);
     assert_eq!(s.heap_mass(), 0.0);
     assert!(stats.fill_soil_mass > 50.0);
+    // the heap in front of the lip leaves the section with the bucket's load
     let m2 = s.terrain().mass_above(zr) * W;
     assert!(((m0 - m2) - stats.fill_soil_mass).abs() < 1e-6 * m0);
-    // the heap slumped ahead of the last edge position as loose soil
-    let ahead = s.terrain().index_of(0.97);
-    assert_eq!(s.terrain().cells()[ahead].state, SoilState::Loose);
+    assert!(stats.fill_soil_mass >= heap - 1e-9);
 }
 
 #[test]

@@ -245,6 +245,20 @@ pub fn extract_disturbance(
     iterdig_control::estimate_disturbance(model, dt, q_meas, u_actual, &DiffSettings::default())
 }
 
+/// The servo-input disturbance d that replays a recorded pass.
+///
+/// (11) gives u_dist = u_actual − F·y: the command the soil demanded beyond the
+/// free-motion command of the recorded motion. A disturbance d added at the servo
+/// input (Figs. 3–4) has the same effect when u_actual + d = F·y, i.e. d = −u_dist:
+/// with this sign the baseline controller under replay reproduces the recorded field
+/// motion (checked by the tests), which is what a track replay must do.
+pub fn servo_disturbance(u_dist: &[[f64; 3]]) -> Vec<Joint3> {
+    u_dist
+        .iter()
+        .map(|v| -Joint3::new(v[0], v[1], v[2]))
+        .collect()
+}
+
 /// Per-pass result of a replay run.
 #[derive(Clone, Debug, Serialize)]
 pub struct ReplayRun {
@@ -260,7 +274,7 @@ pub struct ReplayRun {
 }
 
 /// The replay benchmark of §IV-B for one controller: pass k gets disturbance vector
-/// min(k, M) injected at the servo input (M recorded passes, then `repeat` extra
+/// min(k, M) injected at the servo input (as d = −u_dist, [`servo_disturbance`]) (M recorded passes, then `repeat` extra
 /// passes repeating the last one). The controller never sees d.
 pub fn replay(
     ctx: &Context,
@@ -294,18 +308,21 @@ pub fn replay(
         tips: Vec::new(),
     };
     for pass in 1..=m + repeat {
-        let d: Vec<Joint3> = data.passes[pass.min(m) - 1]
-            .iter()
-            .map(|v| Joint3::new(v[0], v[1], v[2]))
-            .collect();
+        let d = servo_disturbance(&data.passes[pass.min(m) - 1]);
         let log = sim
             .run_pass(ctrl.as_mut(), pass, pass as u64, Some(&d), None)
-            .map_err(|e| anyhow::anyhow!("controller {}, cut {}: {e}", kind.name(), data.name))?;
+            .map_err(|e| {
+                crate::error::bad_input(format!(
+                    "controller {}, cut {}: {e}",
+                    kind.name(),
+                    data.name
+                ))
+            })?;
         run.rms_m.push(rms_tip_error(&log.tip, &ctx.reference.tip));
         run.path_rms_m
             .push(rms_path_distance(&log.tip, &ctx.reference.tip));
         ctx.learn(ctrl.as_mut(), &log)
-            .map_err(|e| anyhow::anyhow!("cut {}: {e}", data.name))?;
+            .map_err(|e| crate::error::bad_input(format!("cut {}: {e}", data.name)))?;
         run.tips.push(log.tip);
     }
     Ok(run)

@@ -78,11 +78,12 @@ pub fn run_field_on(
                 None,
                 Some(site),
             )
-            .map_err(|e| anyhow::anyhow!("controller {}: {e}", kind.name()))?;
+            .map_err(|e| crate::error::bad_input(format!("controller {}: {e}", kind.name())))?;
         out.stats.push(site.end_pass());
         out.terrain.push(site.terrain().snapshot());
         out.rms_m.push(rms_tip_error(&log.tip, &ctx.reference.tip));
-        ctx.learn(ctrl.as_mut(), &log)?;
+        ctx.learn(ctrl.as_mut(), &log)
+            .map_err(crate::error::bad_input)?;
         out.logs.push(log);
     }
     Ok(out)
@@ -161,7 +162,11 @@ pub struct CutSpec {
     pub passes: usize,
 }
 
-/// The four field cuts A–D behind `data/paper` (four soils/seeds, baseline `ct`).
+/// The four field cuts A–D behind `data/paper`: two soils of the paper's field trials
+/// (sandy clay loam, Fig. 9; clay with bricks and roots, Fig. 5b), two sites (seeds)
+/// each, dug by the baseline `ct`. (`compacted-clay` stalls the baseline 38 cm short
+/// of the profile and `loose-sand` is finished in three passes; neither resembles the
+/// paper's cuts — docs/benchmark.md.)
 pub const PAPER_CUTS: [CutSpec; 4] = [
     CutSpec {
         name: "A",
@@ -171,13 +176,13 @@ pub const PAPER_CUTS: [CutSpec; 4] = [
     },
     CutSpec {
         name: "B",
-        soil: "clay-bricks-roots",
+        soil: "sandy-clay-loam",
         seed: 202,
         passes: 8,
     },
     CutSpec {
         name: "C",
-        soil: "compacted-clay",
+        soil: "clay-bricks-roots",
         seed: 303,
         passes: 10,
     },

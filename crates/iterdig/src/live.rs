@@ -181,11 +181,12 @@ pub fn trench(
                     x_offset: b,
                 };
                 sim.run_pass(ctrl.as_mut(), pass, stream, None, Some(&mut env))
-                    .map_err(|e| anyhow::anyhow!("trench cut {}: {e}", k + 1))?
+                    .map_err(|e| crate::error::bad_input(format!("trench cut {}: {e}", k + 1)))?
             };
             site.end_pass();
             rms.push(rms_tip_error(&log.tip, &ctx.reference.tip));
-            ctx.learn(ctrl.as_mut(), &log)?;
+            ctx.learn(ctrl.as_mut(), &log)
+                .map_err(crate::error::bad_input)?;
             let above = site
                 .terrain()
                 .snapshot()

@@ -23,7 +23,9 @@ enum Command {
         /// Output folder (created; only iterdig's own files are written into it).
         #[arg(long, value_name = "DIR", default_value = "out")]
         out: PathBuf,
-        /// Dataset folder to benchmark (default: the shipped data/paper cuts).
+        /// Dataset folder of cut_<NAME>.csv files to benchmark (default: the shipped
+        /// data/paper cuts, compared with the freshly regenerated ones). Machine and
+        /// controller settings are always the built-in ones.
         #[arg(long, value_name = "DIR")]
         data: Option<PathBuf>,
         /// No progress bars or summary (for scripts).
@@ -42,13 +44,13 @@ enum Command {
         /// or a soil TOML file.
         #[arg(long, default_value = "sandy-clay-loam")]
         soil: String,
-        /// Number of passes.
+        /// Number of passes (≥ 1), 8 s each.
         #[arg(long, default_value_t = 8)]
         passes: usize,
-        /// Seed of the site (inclusions) and encoder noise.
+        /// Seed (unsigned integer) of the site (inclusions) and encoder noise.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Controller: ct, ilc, dlc or vso.
+        /// Controller: ct, ilc, dlc or vso (exactly one).
         #[arg(long, default_value = "ct")]
         controller: String,
         /// Output folder (created; only field_log.csv, terrain.csv, summary.json are written).
@@ -60,7 +62,8 @@ enum Command {
         /// Controller settings TOML (default: built-in configs/controllers.toml).
         #[arg(long, value_name = "FILE")]
         controllers: Option<PathBuf>,
-        /// Print the per-pass summary as JSON.
+        /// Print the per-pass summary as JSON (RMS in m, mass in kg, volume in m³)
+        /// instead of a table in cm.
         #[arg(long)]
         json: bool,
     },
@@ -71,22 +74,24 @@ enum Command {
     },
     /// Replay benchmark (§IV-B): every controller gets the same recorded disturbances.
     Replay {
-        /// Dataset file (cut_<NAME>.csv).
+        /// Dataset file (cut_<NAME>.csv, docs/formats.md; disturbances in normalised
+        /// valve command at 100 Hz).
         #[arg(long, value_name = "FILE")]
         data: PathBuf,
-        /// Controllers, comma-separated.
+        /// Controllers, comma-separated, from ct, ilc, dlc, vso.
         #[arg(long, default_value = "ct,ilc,dlc,vso")]
         controllers: String,
-        /// Extra passes repeating the last recorded disturbance (asterisk passes).
+        /// Extra passes (count) repeating the last recorded disturbance (asterisk passes).
         #[arg(long, default_value_t = iterdig::benchmark::DEFAULT_REPEAT)]
         repeat: usize,
-        /// Machine configuration TOML.
+        /// Machine configuration TOML (default: built-in configs/pc05.toml).
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
-        /// Controller settings TOML.
+        /// Controller settings TOML (default: built-in configs/controllers.toml).
         #[arg(long, value_name = "FILE")]
         settings: Option<PathBuf>,
-        /// Print JSON {"cut","recorded_passes","controllers":{"dlc":{"rms_m":[..]},..}}.
+        /// Print JSON {"cut","recorded_passes","repeated_passes","controllers":{"dlc":
+        /// {"rms_m":[..],"path_rms_m":[..]},..}} (RMS in m) instead of a table in cm.
         #[arg(long)]
         json: bool,
     },
@@ -95,87 +100,92 @@ enum Command {
         /// Dataset folder with cut_<NAME>.csv files (default: the shipped paper cuts).
         #[arg(long, value_name = "DIR")]
         data: Option<PathBuf>,
-        /// Extra passes repeating the last recorded disturbance.
+        /// Extra passes (count) repeating the last recorded disturbance (asterisk passes).
         #[arg(long, default_value_t = iterdig::benchmark::DEFAULT_REPEAT)]
         repeat: usize,
-        /// Machine configuration TOML.
+        /// Machine configuration TOML (default: built-in configs/pc05.toml).
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
-        /// Controller settings TOML.
+        /// Controller settings TOML (default: built-in configs/controllers.toml).
         #[arg(long, value_name = "FILE")]
         settings: Option<PathBuf>,
-        /// Print JSON {"cuts":[{"cut","vso":{..},"dlc":{..},"ilc":{..}},..]}.
+        /// Print JSON {"cuts":[{"cut","vso":{..},"dlc":{..},"ilc":{..}},..]} (RMS in m)
+        /// instead of the table in cm.
         #[arg(long)]
         json: bool,
     },
     /// Live-soil trials (Fig. 9): each controller digs several cuts at seeded sites.
     Live {
-        /// Controllers, comma-separated.
+        /// Controllers, comma-separated, from ct, ilc, dlc, vso.
         #[arg(long, default_value = "dlc,vso")]
         controllers: String,
-        /// Number of cuts (sites) per controller.
+        /// Number of cuts (fresh sites) per controller, ≥ 1.
         #[arg(long, default_value_t = 7)]
         cuts: usize,
-        /// Passes per cut.
+        /// Passes per cut, ≥ 1 (8 s each).
         #[arg(long, default_value_t = 8)]
         passes: usize,
         /// Soil preset or soil TOML file.
         #[arg(long, default_value = "sandy-clay-loam")]
         soil: String,
-        /// Base seed; site c uses a seed derived from (seed, c).
+        /// Base seed (unsigned integer); site c uses a seed derived from (seed, c).
         #[arg(long, default_value_t = 9)]
         seed: u64,
-        /// Machine configuration TOML.
+        /// Machine configuration TOML (default: built-in configs/pc05.toml).
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
-        /// Controller settings TOML.
+        /// Controller settings TOML (default: built-in configs/controllers.toml).
         #[arg(long, value_name = "FILE")]
         settings: Option<PathBuf>,
-        /// Print JSON.
+        /// Print JSON {"soil","cuts","passes","seed","controllers":{"dlc":{"mean_rms_m",
+        /// "per_cut_rms_m"},..}} (RMS in m) instead of a table in cm.
         #[arg(long)]
         json: bool,
     },
     /// Dig a trench (default 4 m long, 0.8 m deep) as a sequence of cuts, the base
     /// stepping back between cuts; report the passes per cut and the final profile error.
     Trench {
-        /// Controller.
+        /// Controller: ct, ilc, dlc or vso (exactly one).
         #[arg(long, default_value = "dlc")]
         controller: String,
         /// Soil preset or soil TOML file.
         #[arg(long, default_value = "sandy-clay-loam")]
         soil: String,
-        /// Trench length, m.
+        /// Trench length, m, in [1.5, 8].
         #[arg(long, default_value_t = 4.0)]
         length: f64,
-        /// Trench depth, m.
+        /// Trench depth below the surface, m, in (0, 1].
         #[arg(long, default_value_t = 0.8)]
         depth: f64,
-        /// Most passes per cut.
+        /// Most passes per cut (≥ 1); a cut ends earlier once its floor is within 5 cm
+        /// of the desired profile.
         #[arg(long, default_value_t = 12)]
         max_passes: usize,
-        /// Seed of the site and the encoder noise.
+        /// Seed (unsigned integer) of the site and the encoder noise.
         #[arg(long, default_value_t = 5)]
         seed: u64,
-        /// Machine configuration TOML.
+        /// Machine configuration TOML (default: built-in configs/pc05.toml).
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
-        /// Controller settings TOML.
+        /// Controller settings TOML (default: built-in configs/controllers.toml).
         #[arg(long, value_name = "FILE")]
         settings: Option<PathBuf>,
-        /// Print JSON.
+        /// Print JSON (lengths and RMS in m) instead of text in cm.
         #[arg(long)]
         json: bool,
     },
     /// The fair tuning: grid search of ILC, DLC and VSO settings minimising the mean
     /// per-pass RMS on cut A only; prints the search and the best settings as TOML.
     Tune {
-        /// Cut-A dataset file.
+        /// Tuning dataset file (default: the shipped data/paper/cut_A.csv). The machine
+        /// and the non-searched settings are always the built-in ones.
         #[arg(long, value_name = "FILE")]
         data: Option<PathBuf>,
-        /// Extra repeated passes.
+        /// Extra passes (count) repeating the last recorded disturbance, included in the score.
         #[arg(long, default_value_t = iterdig::benchmark::DEFAULT_REPEAT)]
         repeat: usize,
-        /// Print the whole search as JSON.
+        /// Print the whole search as JSON (scores in m) instead of the top 5 per
+        /// controller in cm.
         #[arg(long)]
         json: bool,
     },
@@ -184,10 +194,11 @@ enum Command {
         /// Machine configuration TOML (default: built-in configs/pc05.toml).
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
-        /// Timed repetitions per figure (median reported).
+        /// Timed repetitions (count) per figure; the median is reported.
         #[arg(long, default_value_t = 15)]
         repeats: usize,
-        /// Print JSON {"substep_ns","control_period_ns","pass_s","realtime_factor",…}.
+        /// Print JSON {"substep_ns","control_period_ns","pass_s","realtime_factor",…}
+        /// (times in ns or s as named).
         #[arg(long)]
         json: bool,
     },
@@ -198,12 +209,13 @@ enum DatasetCmd {
     /// u_dist = u_actual − F·y per pass (eq. 11) from a field log (ours or a real
     /// machine's, docs/formats.md), written as a dataset CSV.
     Extract {
-        /// Field log CSV.
+        /// Field log CSV (100 Hz; q in rad, u in normalised valve command; docs/formats.md).
         log: PathBuf,
         /// Output dataset file (cut_<NAME>.csv; NAME is taken from it).
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
-        /// Machine configuration TOML (its inverse model F is used).
+        /// Machine configuration TOML whose inverse model F is used (default: built-in
+        /// configs/pc05.toml).
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
     },
@@ -212,7 +224,7 @@ enum DatasetCmd {
         /// Preset: `paper`.
         #[arg(long, default_value = "paper")]
         preset: String,
-        /// Output folder.
+        /// Output folder (relative to the working directory).
         #[arg(long, value_name = "DIR", default_value = "data/paper")]
         out: PathBuf,
     },
@@ -223,22 +235,24 @@ enum Inspect {
     /// Fundamental Earthmoving Equation at a depth and rake: N-factors, failure-plane
     /// angle β and force per metre of width (SI, angles in rad).
     Soil {
-        /// Soil preset or soil TOML file.
+        /// Soil preset (sandy-clay-loam, clay-bricks-roots, loose-sand, compacted-clay)
+        /// or a soil TOML file.
         #[arg(long, default_value = "sandy-clay-loam")]
         preset: String,
-        /// Depth of cut d, m.
+        /// Depth of cut d, m (≥ 0).
         #[arg(long)]
         depth: f64,
-        /// Rake angle α of the tool to the horizontal, rad.
+        /// Rake angle α of the tool to the horizontal, rad, in (0, π).
         #[arg(long)]
         rake: f64,
         /// Tool speed v, m/s.
         #[arg(long, default_value_t = 0.0)]
         velocity: f64,
-        /// Surcharge q, Pa.
+        /// Surcharge q, Pa (≥ 0).
         #[arg(long, default_value_t = 0.0)]
         surcharge: f64,
-        /// Print JSON.
+        /// Print JSON (the only format; SI units, angles in rad, forces in N per metre
+        /// of width).
         #[arg(long)]
         json: bool,
     },
@@ -255,16 +269,16 @@ enum Inspect {
     /// Mass matrix M (kg·m²), Coriolis/centrifugal v, gravity g and τ = M q̈ + v + g (N·m)
     /// at a joint state (rad, rad/s, rad/s²); warns on stderr outside the joint limits.
     Dynamics {
-        /// Machine configuration TOML.
+        /// Machine configuration TOML (default: built-in configs/pc05.toml).
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
         /// Joint angles boom,stick,bucket in rad, e.g. `0.1,-1.2,-0.9`.
         #[arg(long, allow_hyphen_values = true)]
         q: String,
-        /// Joint rates in rad/s (default 0,0,0).
+        /// Joint rates boom,stick,bucket in rad/s.
         #[arg(long, allow_hyphen_values = true, default_value = "0,0,0")]
         qd: String,
-        /// Joint accelerations in rad/s² (default 0,0,0).
+        /// Joint accelerations boom,stick,bucket in rad/s².
         #[arg(long, allow_hyphen_values = true, default_value = "0,0,0")]
         qdd: String,
         /// Print JSON (the only format).
@@ -274,7 +288,7 @@ enum Inspect {
     /// Joint angles (rad) placing the bucket tip at (x, z) m with attack angle A rad
     /// (bucket link to the horizontal), excavator branch.
     Ik {
-        /// Machine configuration TOML.
+        /// Machine configuration TOML (default: built-in configs/pc05.toml).
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
         /// Tip x, m (forward from the boom pivot).
@@ -283,7 +297,7 @@ enum Inspect {
         /// Tip z, m (up from the boom pivot).
         #[arg(long, allow_hyphen_values = true)]
         z: f64,
-        /// Attack angle, rad.
+        /// Attack angle, rad (bucket link to the horizontal, e.g. -2.1).
         #[arg(long, allow_hyphen_values = true)]
         attack: f64,
         /// Print JSON {"q":[..]}.
@@ -292,7 +306,7 @@ enum Inspect {
     },
     /// The default reference pass sampled at 100 Hz: time (s), tip x/z (m), q (rad).
     Path {
-        /// Machine configuration TOML.
+        /// Machine configuration TOML (default: built-in configs/pc05.toml).
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
         /// Print JSON (the only format).

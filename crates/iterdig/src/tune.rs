@@ -144,9 +144,9 @@ pub fn tune(ctx: &Context, cut_a: &Dataset, repeat: usize) -> anyhow::Result<Tun
             ));
         }
     }
-    for tau in [0.005, 0.01, 0.02, 0.05] {
-        for pole in [10.0, 20.0, 40.0, 80.0, 160.0] {
-            for ge in [0.0005, 0.002, 0.01, 0.05] {
+    for tau in [0.002, 0.005, 0.01, 0.02, 0.05] {
+        for pole in [10.0, 20.0, 40.0, 80.0, 160.0, 320.0] {
+            for ge in [0.0001, 0.0005, 0.002, 0.01] {
                 let js: Vec<VsoJointSettings> = (0..3)
                     .map(|j| VsoJointSettings::from_poles(d[j] * tau, d[j], pole, ge))
                     .collect();
