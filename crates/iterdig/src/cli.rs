@@ -21,7 +21,10 @@ pub fn context(config: Option<&Path>, controllers: Option<&Path>) -> anyhow::Res
         None => ControllerSettings::builtin(),
         Some(p) => ControllerSettings::from_file(p)?,
     };
-    Context::new(cfg, settings)
+    let name = config.map_or(iterdig_sim::config::DEFAULT_CONFIG_NAME.to_string(), |p| {
+        p.display().to_string()
+    });
+    Context::new(cfg, settings).map_err(|e| bad_input(format!("{name}: [path]: {e:#}")))
 }
 
 fn ensure_dir(dir: &Path) -> anyhow::Result<()> {
@@ -100,6 +103,9 @@ fn cut_name_of(out: &Path) -> anyhow::Result<String> {
 pub fn extract(ctx: &Context, log: &Path, out: &Path) -> anyhow::Result<()> {
     let name = cut_name_of(out)?;
     let log = read_field_log(log).map_err(bad_input)?;
+    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        ensure_dir(parent)?;
+    }
     let ds = extract_dataset(ctx, &name, &log);
     write_dataset(out, &ds)?;
     println!("wrote {} ({} passes)", out.display(), ds.passes.len());

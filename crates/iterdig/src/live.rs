@@ -85,7 +85,7 @@ impl Default for TrenchSpec {
         TrenchSpec {
             length: 4.0,
             depth: 0.8,
-            step: 0.9,
+            step: 0.5,
             max_passes: 12,
             tolerance: 0.05,
         }

@@ -24,10 +24,15 @@ enum Command {
         #[arg(long, value_name = "DIR", default_value = "out")]
         out: PathBuf,
         /// Dataset folder of cut_<NAME>.csv files to benchmark (default: the shipped
-        /// data/paper cuts, compared with the freshly regenerated ones). Machine and
-        /// controller settings are always the built-in ones.
+        /// data/paper cuts, compared with the freshly regenerated ones).
         #[arg(long, value_name = "DIR")]
         data: Option<PathBuf>,
+        /// Machine configuration TOML (default: built-in configs/pc05.toml).
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Controller settings TOML (default: built-in configs/controllers.toml).
+        #[arg(long, value_name = "FILE")]
+        settings: Option<PathBuf>,
         /// No progress bars or summary (for scripts).
         #[arg(long)]
         quiet: bool,
@@ -462,8 +467,15 @@ fn run(cli: Cli) -> Result<()> {
                 json,
             )
         }
-        Command::Reproduce { out, data, quiet } => {
-            iterdig::reproduce::run(&out, data.as_deref(), quiet)
+        Command::Reproduce {
+            out,
+            data,
+            config,
+            settings,
+            quiet,
+        } => {
+            let ctx = iterdig::cli::context(config.as_deref(), settings.as_deref())?;
+            iterdig::reproduce::run(&ctx, &out, data.as_deref(), quiet)
         }
         Command::Tune { data, repeat, json } => iterdig::cli::tune(data.as_deref(), repeat, json),
         Command::Bench {
@@ -495,6 +507,21 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 fn main() {
+    // `iterdig … | head` closes stdout early: end quietly like other Unix tools instead
+    // of panicking in println!.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.contains("failed printing to stdout") && msg.contains("Broken pipe") {
+            std::process::exit(0);
+        }
+        default_hook(info);
+    }));
     let cli = Cli::parse();
     if let Err(e) = run(cli) {
         eprintln!("error: {e:#}");

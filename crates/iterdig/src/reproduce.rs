@@ -355,23 +355,31 @@ pub fn write_outputs(
 }
 
 /// `iterdig reproduce`.
-pub fn run(out: &Path, data: Option<&Path>, quiet: bool) -> anyhow::Result<()> {
+pub fn run(ctx: &Context, out: &Path, data: Option<&Path>, quiet: bool) -> anyhow::Result<()> {
     let t0 = Instant::now();
-    let ctx = Context::builtin()?;
-    let default_dir = crate::cli::default_data_dir();
-    let dir = data.map(Path::to_path_buf).unwrap_or(default_dir);
-    let r = compute(&ctx, Some(&dir), quiet)?;
+    if let Some(d) = data {
+        if !d.is_dir() {
+            return Err(crate::error::bad_input(format!(
+                "--data {}: not a folder of cut_<NAME>.csv datasets",
+                d.display()
+            )));
+        }
+    }
+    let dir = data
+        .map(Path::to_path_buf)
+        .unwrap_or_else(crate::cli::default_data_dir);
+    let r = compute(ctx, Some(&dir), quiet)?;
     std::fs::create_dir_all(out).map_err(|e| {
         crate::error::bad_input(format!("{}: cannot create folder: {e}", out.display()))
     })?;
-    let written = write_outputs(&ctx, &r, out, quiet)?;
+    let written = write_outputs(ctx, &r, out, quiet)?;
     if !quiet {
         print!("{}", table1_text(&r.table1));
         if let Some(m) = r.shipped_match {
             println!(
-                "datasets: regenerated cuts {} the shipped {}",
-                if m { "match" } else { "DIFFER FROM" },
-                dir.display()
+                "datasets: the benchmark used {}; the freshly regenerated paper cuts are {}identical to them",
+                dir.display(),
+                if m { "" } else { "NOT " },
             );
         }
         println!(
