@@ -10,7 +10,8 @@
 //!
 //! with z_top = ground + clearance and z_bot = ground − depth; the attack angle
 //! (bucket link to horizontal) blends the same way from `attack_start` through
-//! `attack_drag_start`…`attack_drag_end` to `attack_end`.
+//! `attack_drag_start`…`attack_drag_end` (a third smoothstep over the drag section) to
+//! `attack_end`, so every joint reference is twice continuously differentiable.
 //!
 //! **Timing**: the tip's path speed follows a minimum-jerk profile
 //! v(t) = (S_len/T)·30τ²(1 − τ)², τ = t/T, so the arm starts and ends at rest with
@@ -120,19 +121,21 @@ fn smoothstep(t: f64) -> (f64, f64, f64) {
 
 impl CutPathParams {
     fn blend(&self, x: f64, a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
-        // Value and d/dx of a + (b−a)S_in + (c−b)·linear + (d−c)S_out.
+        // Value and d/dx of a + (b−a)·S_in + (c−b)·S_mid + (d−c)·S_out: three quintic
+        // smoothsteps (entry ramp, drag section, exit ramp) that meet with zero first
+        // and second derivatives, so the joint references are C² (no velocity jumps).
         let (si, dsi, _) = smoothstep((self.x_start - x) / self.entry_length);
         let (so, dso, _) = smoothstep((self.x_end + self.exit_length - x) / self.exit_length);
         let span = (self.x_start - self.entry_length) - (self.x_end + self.exit_length);
-        let lin_t = ((self.x_start - self.entry_length - x) / span).clamp(0.0, 1.0);
-        let dlin = if (0.0..1.0).contains(&lin_t) && span > 0.0 {
-            -1.0 / span
+        let (sm, dsm) = if span > 0.0 {
+            let (v, dv, _) = smoothstep((self.x_start - self.entry_length - x) / span);
+            (v, dv / span)
         } else {
-            0.0
+            (0.5, 0.0)
         };
-        let value = a + (b - a) * si + (c - b) * lin_t + (d - c) * so;
+        let value = a + (b - a) * si + (c - b) * sm + (d - c) * so;
         let slope =
-            -(b - a) * dsi / self.entry_length + (c - b) * dlin - (d - c) * dso / self.exit_length;
+            -(b - a) * dsi / self.entry_length - (c - b) * dsm - (d - c) * dso / self.exit_length;
         (value, slope)
     }
 

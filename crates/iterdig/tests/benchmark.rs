@@ -1,0 +1,278 @@
+//! The replay benchmark (§IV-B, Fig. 8) and Table I on the shipped datasets with the
+//! shipped settings: ct does not learn, DLC settles within one pass of a repeated
+//! disturbance, the learners end below the VSO minimum, Table I agrees with an
+//! independent computation from the per-pass RMS vectors, and the results are
+//! deterministic and independent of the thread count.
+
+use iterdig::benchmark::{replay_all, table1, CutReplay};
+use iterdig::experiment::Context;
+use iterdig_control::ControllerKind::{self, Ct, Dlc, Ilc, Vso};
+use iterdig_io::Dataset;
+use std::path::Path;
+use std::sync::OnceLock;
+
+const REPEAT: usize = 4;
+const KINDS: [ControllerKind; 4] = [Ct, Ilc, Dlc, Vso];
+
+fn cuts() -> Vec<Dataset> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/paper");
+    ["A", "B", "C", "D"]
+        .iter()
+        .map(|c| iterdig_io::read_dataset(dir.join(format!("cut_{c}.csv"))).unwrap())
+        .collect()
+}
+
+fn ctx() -> &'static Context {
+    static C: OnceLock<Context> = OnceLock::new();
+    C.get_or_init(|| Context::builtin().unwrap())
+}
+
+/// The benchmark, computed once per test binary (default rayon pool).
+fn reps() -> &'static Vec<CutReplay> {
+    static R: OnceLock<Vec<CutReplay>> = OnceLock::new();
+    R.get_or_init(|| {
+        let r = replay_all(ctx(), &cuts(), &KINDS, REPEAT).expect("replay");
+        for c in &r {
+            println!(
+                "cut {} (M = {}), RMS per pass in cm:",
+                c.cut, c.recorded_passes
+            );
+            for run in &c.runs {
+                println!(
+                    "  {:>3}: {:?}",
+                    run.controller,
+                    run.rms_m
+                        .iter()
+                        .map(|v| (v * 1000.0).round() / 10.0)
+                        .collect::<Vec<_>>()
+                );
+            }
+        }
+        r
+    })
+}
+
+fn rms(c: &CutReplay, k: ControllerKind) -> &[f64] {
+    &c.run(k)
+        .unwrap_or_else(|| panic!("cut {}: no {} run", c.cut, k.name()))
+        .rms_m
+}
+
+#[test]
+fn shapes() {
+    for (c, ds) in reps().iter().zip(cuts()) {
+        assert_eq!(c.cut, ds.name);
+        assert_eq!(c.recorded_passes, ds.passes.len());
+        let names: Vec<&str> = c.runs.iter().map(|r| r.controller.as_str()).collect();
+        assert_eq!(
+            names,
+            ["ct", "ilc", "dlc", "vso"],
+            "runs in the order asked"
+        );
+        for r in &c.runs {
+            assert_eq!(r.rms_m.len(), c.recorded_passes + REPEAT);
+            assert!(r.rms_m.iter().all(|v| v.is_finite() && *v >= 0.0));
+        }
+    }
+}
+
+/// (a) ct has no memory: passes M..M+REPEAT all see d_M, so their RMS is the same up to
+/// the encoder noise (different stream per pass): within 1 mm.
+#[test]
+fn ct_does_not_learn() {
+    for c in reps() {
+        let m = c.recorded_passes;
+        let r = rms(c, Ct);
+        let tail = &r[m - 1..];
+        let spread = tail.iter().cloned().fold(f64::MIN, f64::max)
+            - tail.iter().cloned().fold(f64::MAX, f64::min);
+        println!(
+            "cut {}: ct RMS spread over passes {}..{} = {:.3} mm",
+            c.cut,
+            m,
+            m + REPEAT,
+            spread * 1e3
+        );
+        assert!(
+            spread < 1e-3,
+            "cut {}: ct RMS changes under a repeated disturbance: {tail:?}",
+            c.cut
+        );
+    }
+}
+
+/// (b) Under the repeated disturbance DLC settles within one pass: passes M+2.. have the
+/// RMS of pass M+1 within 2 mm.
+#[test]
+fn dlc_settles_within_one_pass_of_a_repeated_disturbance() {
+    for c in reps() {
+        let m = c.recorded_passes;
+        let r = rms(c, Dlc);
+        let first = r[m]; // pass M+1
+        for (i, v) in r.iter().enumerate().skip(m + 1) {
+            println!(
+                "cut {}: dlc pass {} RMS {:.2} cm vs pass {} {:.2} cm",
+                c.cut,
+                i + 1,
+                v * 100.0,
+                m + 1,
+                first * 100.0
+            );
+            assert!(
+                (v - first).abs() < 2e-3,
+                "cut {}: DLC pass {} RMS {v} vs pass {} RMS {first}",
+                c.cut,
+                i + 1,
+                m + 1
+            );
+        }
+    }
+}
+
+/// (c) ILC and DLC end (last repeated pass) below the VSO minimum on every cut.
+#[test]
+fn learners_end_below_the_vso_minimum() {
+    let mut failures = Vec::new();
+    for c in reps() {
+        let vmin = rms(c, Vso).iter().cloned().fold(f64::INFINITY, f64::min);
+        for k in [Ilc, Dlc] {
+            let last = *rms(c, k).last().unwrap();
+            println!(
+                "cut {}: {} last {:.2} cm, VSO min {:.2} cm",
+                c.cut,
+                k.name(),
+                last * 100.0,
+                vmin * 100.0
+            );
+            if last >= vmin || last.is_nan() {
+                failures.push(format!(
+                    "cut {} {}: last {:.2} cm ≥ VSO min {:.2} cm",
+                    c.cut,
+                    k.name(),
+                    last * 100.0,
+                    vmin * 100.0
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// Independent Table I entry: first pass (1-based) with rms ≤ vmin.
+fn first_at_or_below(r: &[f64], vmin: f64) -> Option<usize> {
+    for (i, v) in r.iter().enumerate() {
+        if *v <= vmin {
+            return Some(i + 1);
+        }
+    }
+    None
+}
+
+/// (d) Table I against an independent computation from the RMS vectors.
+#[test]
+fn table1_matches_an_independent_computation() {
+    let rows = table1(reps());
+    assert_eq!(rows.len(), 4);
+    println!("Table I (cm):  cut | VSO pass rms | DLC pass extra rms | ILC pass extra rms");
+    for (row, c) in rows.iter().zip(reps()) {
+        assert_eq!(row.cut, c.cut);
+        let v = rms(c, Vso);
+        // VSO: minimum and the first pass reaching it.
+        let mut vi = 0;
+        for i in 1..v.len() {
+            if v[i] < v[vi] {
+                vi = i;
+            }
+        }
+        let vmin = v[vi];
+        assert_eq!(row.vso_pass, vi + 1, "cut {}: VSO pass", c.cut);
+        assert_eq!(row.vso_rms_m, vmin, "cut {}: VSO min", c.cut);
+        for (k, e) in [(Dlc, &row.dlc), (Ilc, &row.ilc)] {
+            let r = rms(c, k);
+            let p = first_at_or_below(r, vmin);
+            assert_eq!(e.pass, p, "cut {} {}: pass", c.cut, k.name());
+            assert_eq!(
+                e.extra_passes,
+                p.map(|p| p as i64 - (vi as i64 + 1)),
+                "cut {} {}",
+                c.cut,
+                k.name()
+            );
+            assert_eq!(e.rms_m, p.map(|p| r[p - 1]), "cut {} {}", c.cut, k.name());
+            if let Some(p) = p {
+                assert!(r[p - 1] <= vmin && r[..p - 1].iter().all(|x| *x > vmin));
+            }
+        }
+        let f = |e: &iterdig::benchmark::LearnerEntry| match (e.pass, e.extra_passes, e.rms_m) {
+            (Some(p), Some(x), Some(r)) => format!("{p:>2} {x:>+3} {:>4.2}", r * 100.0),
+            _ => "never".to_string(),
+        };
+        println!(
+            "  {} | {:>2} {:.2} | {} | {}",
+            row.cut,
+            row.vso_pass,
+            row.vso_rms_m * 100.0,
+            f(&row.dlc),
+            f(&row.ilc)
+        );
+    }
+}
+
+/// (d) The paper's conclusion: DLC reaches the VSO minimum no later than 2 passes after
+/// VSO and no later than ILC, on every cut.
+#[test]
+fn dlc_reaches_the_vso_minimum_soon_and_before_ilc() {
+    let rows = table1(reps());
+    let mut failures = Vec::new();
+    for row in &rows {
+        match row.dlc.extra_passes {
+            Some(x) if x <= 2 => {}
+            other => failures.push(format!("cut {}: DLC extra passes {other:?}", row.cut)),
+        }
+        let late = match (row.dlc.pass, row.ilc.pass) {
+            (Some(d), Some(i)) => d > i,
+            (None, _) => true,
+            (Some(_), None) => false,
+        };
+        if late {
+            failures.push(format!(
+                "cut {}: DLC pass {:?} after ILC pass {:?}",
+                row.cut, row.dlc.pass, row.ilc.pass
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// (e) Determinism: the same benchmark in a one-thread rayon pool gives bit-identical
+/// RMS vectors to the one in the default pool (two runs, two thread counts).
+#[test]
+fn deterministic_and_independent_of_the_thread_count() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let single = pool.install(|| replay_all(ctx(), &cuts(), &KINDS, REPEAT).unwrap());
+    assert!(rayon::current_num_threads() >= 1);
+    for (a, b) in reps().iter().zip(&single) {
+        assert_eq!(a.cut, b.cut);
+        for (ra, rb) in a.runs.iter().zip(&b.runs) {
+            assert_eq!(ra.controller, rb.controller);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(&ra.rms_m),
+                bits(&rb.rms_m),
+                "cut {} {}",
+                a.cut,
+                ra.controller
+            );
+            assert_eq!(
+                bits(&ra.path_rms_m),
+                bits(&rb.path_rms_m),
+                "cut {} {}",
+                a.cut,
+                ra.controller
+            );
+        }
+    }
+}

@@ -1,0 +1,426 @@
+//! CLI contracts of the data subcommands, run as the built binary: JSON shapes, exit
+//! code 2 with messages naming the culprit, files written (and not written).
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn iterdig(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_iterdig"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run iterdig");
+    (
+        out.status.code().expect("exit code"),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn json_of(args: &[&str]) -> Value {
+    let (c, so, e) = iterdig(args);
+    assert_eq!(c, 0, "{args:?} failed: {e}");
+    serde_json::from_str(&so).unwrap_or_else(|err| panic!("{args:?}: not JSON ({err}): {so}"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("iterdig-cli-data-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn finite_array(v: &Value, len: usize, what: &str) {
+    let a = v
+        .as_array()
+        .unwrap_or_else(|| panic!("{what}: not an array: {v}"));
+    assert_eq!(a.len(), len, "{what}: length");
+    assert!(
+        a.iter()
+            .all(|x| x.as_f64().is_some_and(|f| f.is_finite() && f >= 0.0)),
+        "{what}: {v}"
+    );
+}
+
+#[test]
+fn replay_json_shape() {
+    let v = json_of(&[
+        "replay",
+        "--data",
+        "data/paper/cut_A.csv",
+        "--controllers",
+        "ct,ilc,dlc,vso",
+        "--repeat",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(v["cut"], "A");
+    assert_eq!(v["recorded_passes"], 8);
+    let ctrl = v["controllers"].as_object().expect("controllers object");
+    let mut keys: Vec<&str> = ctrl.keys().map(String::as_str).collect();
+    keys.sort();
+    assert_eq!(keys, ["ct", "dlc", "ilc", "vso"]);
+    for (k, c) in ctrl {
+        finite_array(&c["rms_m"], 10, &format!("{k}.rms_m"));
+    }
+    // Every controller starts from u0 = F·r with the same disturbance: ct, ilc, dlc
+    // have identical first passes (vso compensates within the pass already).
+    let first = |k: &str| v["controllers"][k]["rms_m"][0].as_f64().unwrap();
+    assert_eq!(first("ct"), first("ilc"));
+    assert_eq!(first("ct"), first("dlc"));
+}
+
+#[test]
+fn table1_json_shape() {
+    let v = json_of(&["table1", "--json"]);
+    let cuts = v["cuts"].as_array().expect("cuts array");
+    assert_eq!(cuts.len(), 4);
+    let names: Vec<&str> = cuts.iter().map(|c| c["cut"].as_str().unwrap()).collect();
+    assert_eq!(names, ["A", "B", "C", "D"]);
+    for c in cuts {
+        let vp = c["vso"]["pass"].as_u64().expect("vso.pass is a number");
+        assert!(vp >= 1);
+        let vr = c["vso"]["rms_m"].as_f64().expect("vso.rms_m");
+        assert!(vr > 0.0 && vr.is_finite());
+        for k in ["dlc", "ilc"] {
+            let e = &c[k];
+            for key in ["pass", "extra_passes", "rms_m"] {
+                assert!(e.get(key).is_some(), "{k}.{key} missing: {e}");
+            }
+            match e["pass"].as_u64() {
+                None => {
+                    assert!(e["pass"].is_null());
+                    assert!(e["extra_passes"].is_null() && e["rms_m"].is_null());
+                }
+                Some(p) => {
+                    assert_eq!(e["extra_passes"].as_i64().unwrap(), p as i64 - vp as i64);
+                    assert!(e["rms_m"].as_f64().unwrap() <= vr);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn unknown_controller_is_exit_2_naming_it() {
+    let (c, _, e) = iterdig(&[
+        "replay",
+        "--data",
+        "data/paper/cut_A.csv",
+        "--controllers",
+        "ct,foo",
+        "--json",
+    ]);
+    assert_eq!(c, 2, "{e}");
+    assert!(e.contains("foo"), "{e}");
+}
+
+#[test]
+fn dataset_of_the_wrong_pass_length_is_exit_2() {
+    let dir = tmp("short");
+    let path = dir.join("cut_S.csv");
+    let ds = iterdig_io::Dataset::new("S", vec![vec![[0.0; 3]; 100]]);
+    iterdig_io::write_dataset(&path, &ds).unwrap();
+    let (c, _, e) = iterdig(&["replay", "--data", s(&path), "--controllers", "ct"]);
+    assert_eq!(c, 2, "{e}");
+    for w in ["\"S\"", "pass 1", "100", "801"] {
+        assert!(e.contains(w), "message lacks {w}: {e}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn malformed_dataset_is_exit_2_naming_file_and_line() {
+    let dir = tmp("header");
+    let path = dir.join("cut_H.csv");
+    std::fs::write(&path, "pass,time,boom,stick,bucket\n1,0,0,0,0\n").unwrap();
+    let (c, _, e) = iterdig(&["replay", "--data", s(&path)]);
+    assert_eq!(c, 2, "{e}");
+    assert!(e.contains(s(&path)), "{e}");
+    assert!(e.contains("line 1"), "{e}");
+    // A bad value further down names its line.
+    std::fs::write(
+        &path,
+        "pass,time_s,boom,stick,bucket\n1,0,0,0,0\n1,0.01,0,abc,0\n",
+    )
+    .unwrap();
+    let (c, _, e) = iterdig(&["replay", "--data", s(&path)]);
+    assert_eq!(c, 2, "{e}");
+    assert!(
+        e.contains(s(&path)) && e.contains("line 3") && e.contains("abc"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn inspect_soil_json() {
+    let keys = [
+        "soil",
+        "depth",
+        "rake",
+        "velocity",
+        "surcharge",
+        "beta",
+        "n_gamma",
+        "n_c",
+        "n_a",
+        "n_q",
+        "n_i",
+        "force",
+        "horizontal",
+        "vertical",
+    ];
+    let at = |depth: &str| {
+        json_of(&[
+            "inspect",
+            "soil",
+            "--preset",
+            "sandy-clay-loam",
+            "--depth",
+            depth,
+            "--rake",
+            "1.0",
+            "--json",
+        ])
+    };
+    let v = at("0.2");
+    let obj = v.as_object().unwrap();
+    for k in keys {
+        assert!(obj.contains_key(k), "missing {k}: {v}");
+    }
+    let mut sk: Vec<&str> = v["soil"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .collect();
+    sk.sort();
+    assert_eq!(sk, ["adhesion", "cohesion", "delta", "density", "phi"]);
+    let f = |k: &str| v[k].as_f64().unwrap();
+    assert_eq!(f("depth"), 0.2);
+    assert_eq!(f("rake"), 1.0);
+    // The preset's angles are given in degrees: 32° and 21° (crates/iterdig-soil/presets).
+    approx::assert_relative_eq!(
+        v["soil"]["phi"].as_f64().unwrap(),
+        32f64.to_radians(),
+        max_relative = 1e-12
+    );
+    approx::assert_relative_eq!(
+        v["soil"]["delta"].as_f64().unwrap(),
+        21f64.to_radians(),
+        max_relative = 1e-12
+    );
+    let delta = v["soil"]["delta"].as_f64().unwrap();
+    let force = f("force");
+    assert!(force > 0.0);
+    approx::assert_relative_eq!(
+        f("horizontal"),
+        force * (1.0 + delta).sin(),
+        max_relative = 1e-9
+    );
+    approx::assert_relative_eq!(
+        f("vertical"),
+        force * (1.0 + delta).cos(),
+        max_relative = 1e-9
+    );
+    // Force grows with depth.
+    let forces: Vec<f64> = ["0.05", "0.1", "0.2", "0.4"]
+        .iter()
+        .map(|d| at(d)["force"].as_f64().unwrap())
+        .collect();
+    assert!(
+        forces.windows(2).all(|w| w[1] > w[0]),
+        "force vs depth {forces:?}"
+    );
+}
+
+#[test]
+fn inspect_soil_unknown_preset_lists_the_valid_ones() {
+    let (c, _, e) = iterdig(&[
+        "inspect", "soil", "--preset", "peat", "--depth", "0.2", "--rake", "1.0",
+    ]);
+    assert_eq!(c, 2, "{e}");
+    for w in [
+        "peat",
+        "sandy-clay-loam",
+        "clay-bricks-roots",
+        "loose-sand",
+        "compacted-clay",
+    ] {
+        assert!(e.contains(w), "lacks {w}: {e}");
+    }
+}
+
+#[test]
+fn soil_toml_out_of_range_names_key_value_and_range() {
+    let dir = tmp("soil");
+    let preset =
+        std::fs::read_to_string(root().join("crates/iterdig-soil/presets/sandy-clay-loam.toml"))
+            .unwrap();
+    let mut done = false;
+    let mut line = 0;
+    let text: String = preset
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if !done && l.trim_start().starts_with("phi_deg") {
+                done = true;
+                line = i + 1;
+                "phi_deg = 75.0".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(done);
+    let path = dir.join("steep.toml");
+    std::fs::write(&path, text + "\n").unwrap();
+    let (c, _, e) = iterdig(&[
+        "inspect",
+        "soil",
+        "--preset",
+        s(&path),
+        "--depth",
+        "0.2",
+        "--rake",
+        "1.0",
+        "--json",
+    ]);
+    assert_eq!(c, 2, "{e}");
+    assert!(
+        e.contains(&format!("{}:{line}", s(&path))),
+        "names file and line {line}: {e}"
+    );
+    assert!(e.contains("phi_deg"), "names the key: {e}");
+    assert!(e.contains("75"), "names the value: {e}");
+    // The range: 0 ≤ phi_deg ≤ 60 (docs/soil.md).
+    assert!(e.contains("60"), "states the valid range: {e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn field_writes_exactly_its_three_files() {
+    let dir = tmp("field");
+    let out = dir.join("run");
+    let v = json_of(&[
+        "field",
+        "--soil",
+        "sandy-clay-loam",
+        "--passes",
+        "2",
+        "--out",
+        s(&out),
+        "--json",
+    ]);
+    finite_array(&v["rms_m"], 2, "rms_m");
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["field_log.csv", "summary.json", "terrain.csv"]);
+    let log = iterdig_io::read_field_log(out.join("field_log.csv")).unwrap();
+    assert_eq!(log.passes.len(), 2);
+    let terrain = iterdig_io::read_terrain(out.join("terrain.csv")).unwrap();
+    assert_eq!(terrain.first().unwrap().pass, 0);
+    assert_eq!(terrain.last().unwrap().pass, 2);
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary, v, "summary.json = the printed JSON");
+    // --out naming an existing file.
+    let file = dir.join("a_file");
+    std::fs::write(&file, "keep").unwrap();
+    let (c, _, e) = iterdig(&["field", "--passes", "1", "--out", s(&file)]);
+    assert_eq!(c, 2, "{e}");
+    assert!(e.contains(s(&file)), "{e}");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn live_json_shape() {
+    let v = json_of(&["live", "--cuts", "2", "--passes", "2", "--json"]);
+    finite_array(&v["controllers"]["dlc"]["mean_rms_m"], 2, "dlc.mean_rms_m");
+    let per_cut = v["controllers"]["dlc"]["per_cut_rms_m"].as_array().unwrap();
+    assert_eq!(per_cut.len(), 2);
+    // mean = average of the per-cut values (independent recomputation).
+    for p in 0..2 {
+        let mean = (per_cut[0][p].as_f64().unwrap() + per_cut[1][p].as_f64().unwrap()) / 2.0;
+        approx::assert_relative_eq!(
+            v["controllers"]["dlc"]["mean_rms_m"][p].as_f64().unwrap(),
+            mean,
+            max_relative = 1e-12
+        );
+    }
+}
+
+#[test]
+fn trench_json_shape() {
+    let v = json_of(&["trench", "--max-passes", "2", "--json"]);
+    let passes = v["passes"].as_array().expect("passes");
+    let base = v["base_x_m"].as_array().expect("base_x_m");
+    assert!(!passes.is_empty());
+    assert_eq!(passes.len(), base.len(), "one entry per cut");
+    assert!(passes
+        .iter()
+        .all(|p| (1..=2).contains(&p.as_u64().unwrap())));
+    let rms = v["rms_m"].as_array().unwrap();
+    for (p, r) in passes.iter().zip(rms) {
+        assert_eq!(r.as_array().unwrap().len() as u64, p.as_u64().unwrap());
+    }
+    let f = v["final_profile_rms_m"]
+        .as_f64()
+        .expect("final_profile_rms_m");
+    assert!(f.is_finite() && f >= 0.0);
+}
+
+const SUBCOMMANDS: &[&[&str]] = &[
+    &["field"],
+    &["dataset"],
+    &["dataset", "extract"],
+    &["dataset", "generate"],
+    &["replay"],
+    &["table1"],
+    &["live"],
+    &["trench"],
+    &["tune"],
+    &["reproduce"],
+    &["inspect"],
+    &["inspect", "soil"],
+    &["inspect", "arm"],
+    &["inspect", "dynamics"],
+    &["inspect", "ik"],
+    &["inspect", "path"],
+    &["bench"],
+];
+
+#[test]
+fn every_subcommand_has_help_and_rejects_unknown_flags() {
+    let (c, so, _) = iterdig(&["--help"]);
+    assert_eq!(c, 0);
+    for sc in SUBCOMMANDS {
+        let name = sc.last().unwrap();
+        assert!(so.contains(sc[0]), "top-level help lists {}", sc[0]);
+        let mut a = sc.to_vec();
+        a.push("--help");
+        let (c, so, e) = iterdig(&a);
+        assert_eq!(c, 0, "{a:?}: {e}");
+        assert!(so.contains("Usage"), "{a:?}: {so}");
+        let mut a = sc.to_vec();
+        a.push("--no-such-flag");
+        let (c, _, e) = iterdig(&a);
+        assert_eq!(c, 2, "{a:?} ({name}): {e}");
+        assert!(e.contains("--no-such-flag"), "{a:?}: {e}");
+    }
+}

@@ -1,0 +1,163 @@
+//! The paper's field observations on the extracted disturbances (Fig. 2, Fig. 5a,
+//! §II): the disturbances of consecutive passes keep their sign (the soil pushes the
+//! same way where it is cut), their magnitudes change from pass to pass
+//! (non-repetitive), and the first pass — in undisturbed soil — differs most from the
+//! last. Measured on the shipped datasets `data/paper/cut_*.csv`.
+
+use iterdig_io::Dataset;
+use std::path::Path;
+
+const JOINTS: [&str; 3] = ["boom", "stick", "bucket"];
+
+fn cuts() -> Vec<Dataset> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/paper");
+    ["A", "B", "C", "D"]
+        .iter()
+        .map(|c| iterdig_io::read_dataset(dir.join(format!("cut_{c}.csv"))).unwrap())
+        .collect()
+}
+
+fn norm(a: &[[f64; 3]], b: Option<&[[f64; 3]]>, j: usize) -> f64 {
+    let s: f64 = a
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let x = v[j] - b.map_or(0.0, |b| b[i][j]);
+            x * x
+        })
+        .sum();
+    (s / a.len() as f64).sqrt()
+}
+
+/// Per cut and joint, the fraction of passes k ≥ 2 for which the sign of d_k agrees
+/// with that of d_{k−1} on > 70 % of the samples where |d_k| > 10 % of the joint's
+/// maximum |d| over the cut. Required: ≥ 70 % of the passes, on every cut and joint.
+#[test]
+fn consecutive_passes_keep_the_sign() {
+    let mut failures = Vec::new();
+    for ds in cuts() {
+        let m = ds.passes.len();
+        for (j, name) in JOINTS.iter().enumerate() {
+            let dmax = ds
+                .passes
+                .iter()
+                .flatten()
+                .map(|v| v[j].abs())
+                .fold(0.0, f64::max);
+            assert!(dmax > 0.0, "cut {} {name}: no disturbance at all", ds.name);
+            let mut agree_per_pass = Vec::new();
+            for k in 1..m {
+                let (cur, prev) = (&ds.passes[k], &ds.passes[k - 1]);
+                let sig: Vec<usize> = (0..cur.len())
+                    .filter(|&i| cur[i][j].abs() > 0.1 * dmax)
+                    .collect();
+                if sig.is_empty() {
+                    continue;
+                }
+                let agree = sig
+                    .iter()
+                    .filter(|&&i| cur[i][j].signum() == prev[i][j].signum())
+                    .count();
+                agree_per_pass.push(agree as f64 / sig.len() as f64);
+            }
+            let good = agree_per_pass.iter().filter(|&&a| a > 0.7).count();
+            let frac = good as f64 / agree_per_pass.len().max(1) as f64;
+            println!(
+                "cut {} {name:>6}: sign agreement with the previous pass per pass (%) {:?} → {good}/{} passes > 70 %",
+                ds.name,
+                agree_per_pass.iter().map(|a| (a * 100.0).round() as i64).collect::<Vec<_>>(),
+                agree_per_pass.len()
+            );
+            if agree_per_pass.is_empty() || frac < 0.7 {
+                failures.push(format!(
+                    "cut {} {name}: {good}/{}",
+                    ds.name,
+                    agree_per_pass.len()
+                ));
+            }
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "sign not kept pass to pass: {failures:?}"
+    );
+}
+
+/// Non-repetitive magnitudes: RMS over the passes of ‖d_k − d_{k−1}‖ is > 5 % of the
+/// cut's signal RMS, per cut and joint (a repeated disturbance would give 0).
+#[test]
+fn magnitudes_change_from_pass_to_pass() {
+    let mut failures = Vec::new();
+    for ds in cuts() {
+        let m = ds.passes.len();
+        for (j, name) in JOINTS.iter().enumerate() {
+            let signal = (ds
+                .passes
+                .iter()
+                .map(|p| norm(p, None, j).powi(2))
+                .sum::<f64>()
+                / m as f64)
+                .sqrt();
+            let change = ((1..m)
+                .map(|k| norm(&ds.passes[k], Some(&ds.passes[k - 1]), j).powi(2))
+                .sum::<f64>()
+                / (m - 1) as f64)
+                .sqrt();
+            println!(
+                "cut {} {name:>6}: signal RMS {signal:.4}, pass-to-pass change RMS {change:.4} ({:.0} %)",
+                ds.name,
+                100.0 * change / signal
+            );
+            if change <= 0.05 * signal || change.is_nan() {
+                failures.push(format!(
+                    "cut {} {name}: {:.1} %",
+                    ds.name,
+                    100.0 * change / signal
+                ));
+            }
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "disturbances nearly repeat: {failures:?}"
+    );
+}
+
+/// The first pass (undisturbed soil) differs most from the last: ‖d_1 − d_M‖ is the
+/// largest of ‖d_k − d_M‖, k < M, with the norm over all three joints.
+#[test]
+fn first_pass_differs_most_from_the_last() {
+    let mut failures = Vec::new();
+    for ds in cuts() {
+        let m = ds.passes.len();
+        let last = &ds.passes[m - 1];
+        let dist: Vec<f64> = (0..m - 1)
+            .map(|k| {
+                (0..3)
+                    .map(|j| norm(&ds.passes[k], Some(last), j).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .collect();
+        let argmax = dist
+            .iter()
+            .enumerate()
+            .fold(
+                (0, f64::MIN),
+                |(bi, bv), (i, &v)| if v > bv { (i, v) } else { (bi, bv) },
+            )
+            .0;
+        println!(
+            "cut {}: ‖d_k − d_M‖ for k = 1..M−1: {:?} → largest at pass {}",
+            ds.name,
+            dist.iter()
+                .map(|d| (d * 1e4).round() / 1e4)
+                .collect::<Vec<_>>(),
+            argmax + 1
+        );
+        if argmax != 0 {
+            failures.push(format!("cut {}: largest at pass {}", ds.name, argmax + 1));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
