@@ -92,7 +92,6 @@ pub fn rnea_with(
     gravity: f64,
 ) -> Vector3<f64> {
     // Forward pass.
-    let mut omega = [0.0; 3];
     let mut alpha = [0.0; 3];
     let mut a_com = [Vector2::zeros(); 3];
     let mut a_origin = Vector2::new(0.0, gravity);
@@ -100,7 +99,6 @@ pub fn rnea_with(
     for i in 0..3 {
         w += qd[i];
         al += qdd[i];
-        omega[i] = w;
         alpha[i] = al;
         a_com[i] = a_origin + al * perp(geo.r_com[i]) - w * w * geo.r_com[i];
         a_origin += al * perp(geo.link[i]) - w * w * geo.link[i];
@@ -119,7 +117,6 @@ pub fn rnea_with(
         n_next = n;
         tau[i] = n;
     }
-    let _ = omega;
     tau
 }
 
