@@ -88,16 +88,8 @@ impl DlcSettings {
                 expected: "an integer in 2..=min(10, 2·diff_half_width)",
             });
         }
-        if let Some(f) = self.q_filter_hz {
-            if !(f.is_finite() && f > 0.0 && f < 50.0) {
-                return Err(ControlError::InvalidSetting {
-                    key: "dlc.q_filter_hz".into(),
-                    value: format!("{f}"),
-                    expected: "a cutoff in (0, 50) Hz, below the Nyquist rate of the 100 Hz loop",
-                });
-            }
-        }
-        Ok(())
+        // The learning runs at the 100 Hz control rate.
+        crate::ilc::check_q_filter("dlc.q_filter_hz", self.q_filter_hz, 0.01)
     }
 }
 
@@ -209,6 +201,16 @@ impl DlcController {
     }
 }
 
+/// Replaces every joint's column of `v` by `f` of it (zero-phase filters of a signal).
+fn map_columns(v: &mut [Joint3], f: impl Fn(&[f64]) -> Vec<f64>) {
+    for j in 0..3 {
+        let filtered = f(&column(v, j));
+        for (x, fj) in v.iter_mut().zip(filtered) {
+            x[j] = fj;
+        }
+    }
+}
+
 impl Controller for DlcController {
     fn name(&self) -> &'static str {
         Self::NAME
@@ -230,20 +232,12 @@ impl Controller for DlcController {
             &self.settings.diff(),
         );
         if self.settings.smooth_half_width > 0 {
-            for j in 0..3 {
-                let s = moving_average_centered(&column(&next, j), self.settings.smooth_half_width);
-                for (v, sj) in next.iter_mut().zip(s) {
-                    v[j] = sj;
-                }
-            }
+            map_columns(&mut next, |x| {
+                moving_average_centered(x, self.settings.smooth_half_width)
+            });
         }
         if let Some(fc) = self.settings.q_filter_hz {
-            for j in 0..3 {
-                let s = filtfilt_lowpass(&column(&next, j), self.core.r.dt, fc);
-                for (v, sj) in next.iter_mut().zip(s) {
-                    v[j] = sj;
-                }
-            }
+            map_columns(&mut next, |x| filtfilt_lowpass(x, self.core.r.dt, fc));
         }
         check_finite(Self::NAME, rec.pass, &next)?;
         self.total = self

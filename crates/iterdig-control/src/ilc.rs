@@ -75,18 +75,23 @@ impl IlcSettings {
             check_nonneg(format!("ilc.p[{j}]"), self.p[j])?;
             check_nonneg(format!("ilc.d[{j}]"), self.d[j])?;
         }
-        if let Some(f) = self.q_filter_hz {
-            check_pos("ilc.q_filter_hz".into(), f)?;
-            if f >= 0.5 / dt {
-                return Err(ControlError::InvalidSetting {
-                    key: "ilc.q_filter_hz".into(),
-                    value: format!("{f}"),
-                    expected: "a cutoff below the Nyquist frequency 1/(2·dt)",
-                });
-            }
-        }
-        Ok(())
+        check_q_filter("ilc.q_filter_hz", self.q_filter_hz, dt)
     }
+}
+
+/// A Q-filter cutoff, when present, must lie in (0, 1/(2·dt)) Hz.
+pub(crate) fn check_q_filter(key: &str, cutoff: Option<f64>, dt: f64) -> Result<(), ControlError> {
+    if let Some(f) = cutoff {
+        check_pos(key.into(), f)?;
+        if f >= 0.5 / dt {
+            return Err(ControlError::InvalidSetting {
+                key: key.into(),
+                value: format!("{f}"),
+                expected: "a cutoff below the Nyquist frequency 1/(2·dt)",
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The PD learning increment for one joint: Δu(i) = p·ẽ(i+lead) + d·ẽ̇(i+lead), with
