@@ -66,7 +66,7 @@ enum Command {
         config: Option<PathBuf>,
         /// Controller settings TOML (default: built-in configs/controllers.toml).
         #[arg(long, value_name = "FILE")]
-        controllers: Option<PathBuf>,
+        settings: Option<PathBuf>,
         /// Print the per-pass summary as JSON (RMS in m, mass in kg, volume in m³)
         /// instead of a table in cm.
         #[arg(long)]
@@ -224,7 +224,8 @@ enum DatasetCmd {
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
     },
-    /// Generate the paper's four cuts A–D (four soils/seeds, baseline controller).
+    /// Generate the paper's four cuts A–D (two field soils × two seeded sites, baseline
+    /// controller `ct`; data/paper/README.md).
     Generate {
         /// Preset: `paper`.
         #[arg(long, default_value = "paper")]
@@ -329,67 +330,77 @@ fn config_name(p: &Option<PathBuf>) -> String {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Inspect { what } => match what {
-            Inspect::Arm { config, json } => {
-                let cfg = load_config(config.as_deref())?;
-                if json {
-                    print_json(&iterdig::inspect::arm_json(&cfg, &config_name(&config))?)
-                } else {
-                    print!(
-                        "{}",
-                        iterdig::inspect::arm_text(&cfg, &config_name(&config))?
-                    );
-                    Ok(())
-                }
-            }
-            Inspect::Dynamics {
-                config,
-                q,
-                qd,
-                qdd,
-                json: _,
-            } => {
-                let cfg = load_config(config.as_deref())?;
-                let q = parse_triple("--q", &q)?;
-                let qd = parse_triple("--qd", &qd)?;
-                let qdd = parse_triple("--qdd", &qdd)?;
-                print_json(&iterdig::inspect::dynamics_json(&cfg, q, qd, qdd))
-            }
-            Inspect::Ik {
-                config,
-                x,
-                z,
-                attack,
-                json,
-            } => {
-                let cfg = load_config(config.as_deref())?;
-                for (k, v) in [("--x", x), ("--z", z), ("--attack", attack)] {
-                    if !v.is_finite() {
-                        return Err(bad_input(format!("{k} {v}: expected a finite number")));
+        Command::Inspect { what } => {
+            match what {
+                Inspect::Arm { config, json } => {
+                    let cfg = load_config(config.as_deref())?;
+                    if json {
+                        print_json(
+                            &iterdig::inspect::arm_json(&cfg, &config_name(&config)).map_err(
+                                |e| bad_input(format!("{}: [path]: {e:#}", config_name(&config))),
+                            )?,
+                        )
+                    } else {
+                        print!(
+                            "{}",
+                            iterdig::inspect::arm_text(&cfg, &config_name(&config)).map_err(
+                                |e| bad_input(format!("{}: [path]: {e:#}", config_name(&config)))
+                            )?
+                        );
+                        Ok(())
                     }
                 }
-                let v = iterdig::inspect::ik_json(&cfg, x, z, attack)?;
-                if json {
-                    print_json(&v)
-                } else {
-                    let q = &v["q"];
-                    println!("q = [{}, {}, {}] rad", q[0], q[1], q[2]);
-                    Ok(())
+                Inspect::Dynamics {
+                    config,
+                    q,
+                    qd,
+                    qdd,
+                    json: _,
+                } => {
+                    let cfg = load_config(config.as_deref())?;
+                    let q = parse_triple("--q", &q)?;
+                    let qd = parse_triple("--qd", &qd)?;
+                    let qdd = parse_triple("--qdd", &qdd)?;
+                    print_json(&iterdig::inspect::dynamics_json(&cfg, q, qd, qdd))
+                }
+                Inspect::Ik {
+                    config,
+                    x,
+                    z,
+                    attack,
+                    json,
+                } => {
+                    let cfg = load_config(config.as_deref())?;
+                    for (k, v) in [("--x", x), ("--z", z), ("--attack", attack)] {
+                        if !v.is_finite() {
+                            return Err(bad_input(format!("{k} {v}: expected a finite number")));
+                        }
+                    }
+                    let v = iterdig::inspect::ik_json(&cfg, x, z, attack)?;
+                    if json {
+                        print_json(&v)
+                    } else {
+                        let q = &v["q"];
+                        println!("q = [{}, {}, {}] rad", q[0], q[1], q[2]);
+                        Ok(())
+                    }
+                }
+                Inspect::Soil {
+                    preset,
+                    depth,
+                    rake,
+                    velocity,
+                    surcharge,
+                    json,
+                } => iterdig::cli::inspect_soil(&preset, depth, rake, velocity, surcharge, json),
+                Inspect::Path { config, json: _ } => {
+                    let cfg = load_config(config.as_deref())?;
+                    print_json(&iterdig::inspect::path_json(&cfg).map_err(|e| {
+                        bad_input(format!("{}: [path]: {e:#}", config_name(&config)))
+                    })?)
                 }
             }
-            Inspect::Soil {
-                preset,
-                depth,
-                rake,
-                velocity,
-                surcharge,
-                json,
-            } => iterdig::cli::inspect_soil(&preset, depth, rake, velocity, surcharge, json),
-            Inspect::Path { config, json: _ } => {
-                let cfg = load_config(config.as_deref())?;
-                print_json(&iterdig::inspect::path_json(&cfg)?)
-            }
-        },
+        }
         Command::Field {
             soil,
             passes,
@@ -397,10 +408,10 @@ fn run(cli: Cli) -> Result<()> {
             controller,
             out,
             config,
-            controllers,
+            settings,
             json,
         } => {
-            let ctx = iterdig::cli::context(config.as_deref(), controllers.as_deref())?;
+            let ctx = iterdig::cli::context(config.as_deref(), settings.as_deref())?;
             iterdig::cli::field(&ctx, &soil, passes, seed, &controller, &out, json)
         }
         Command::Dataset { what } => match what {

@@ -94,15 +94,13 @@ fn round_trip() -> RoundTrip {
 /// The brief's criterion: with default encoders, ‖u_dist − (−d)‖_RMS < 5 % of ‖d‖_RMS
 /// per joint, away from the pass ends.
 ///
-/// Measured (default path, default encoders, stream 7): boom 84.5 %, stick 36.9 %,
-/// bucket 45.4 % — it does not hold. The error is almost all the free-motion residue
-/// of (11): the same pass without any disturbance extracts RMS 0.040 / 0.017 / 0.016
-/// (peaks 0.17 / 0.19 / 0.18), a 3.5 Hz ringing of the boom's hydraulic mode
-/// (f_h = 3.76 Hz) that F (rigid arm, incompressible oil, no spool lag) does not
-/// model. It is excited by the reference: the default attack-angle blend is only C⁰ at
-/// the entry/drag and drag/exit junctions (see `reference_joint_velocity_is_continuous`)
-/// and the entry ramp reverses the boom at ~2.3 rad/s². Using the true angles instead
-/// of the encoder readings gives the same numbers, so it is not encoder noise.
+/// Measured (default path, default encoders, stream 7): boom 71 %, stick 23 %,
+/// bucket 22 % — it does not hold. The error is almost all the free-motion residue of
+/// (11): the same pass without any disturbance extracts RMS 0.033 / 0.011 / 0.008, on
+/// the boom 94 % of it above 1.5 Hz: the ringing of the boom's hydraulic mode
+/// (f_h = 3.76 Hz) that F (rigid arm, incompressible oil, no spool lag) does not model,
+/// rung by the valve reversals along the reference. Using the true angles instead of
+/// the encoder readings gives the same numbers, so it is not encoder noise.
 #[test]
 #[ignore = "model limitation, not met: (11) on a soil-free pass leaves 71 %/23 %/22 % of RMS(d) (boom/stick/bucket; target 5 %): the steady-flow rigid-body inverse F has no oil compressibility, so the boom's lightly damped 3.5 Hz hydraulic mode, rung by the valve reversals of the reference, shows up as disturbance (free-pass residue 0.033/0.011/0.008 RMS, 94 % of it above 1.5 Hz on the boom); the part of u_dist caused by d is recovered to 10/4/4 % (test extraction_has_the_sign_and_gain_of_eq_11)"]
 fn extraction_recovers_a_known_servo_disturbance() {
@@ -166,14 +164,10 @@ fn extraction_has_the_sign_and_gain_of_eq_11() {
     }
 }
 
-/// Root cause of the residue above: the default reference's joint velocity jumps.
-/// With q̈_r the sampled acceleration, a C¹ trajectory has |q̇_r(i+1) − q̇_r(i)| ≲
-/// dt·max(|q̈_r(i)|, |q̈_r(i+1)|). Measured on the boom: q̇_r 0.1902 → 0.0717 rad/s
-/// between samples 349 and 350 (t = 3.49 s, q̈_r ≈ 0.02 / −0.13 rad/s²: a step of
-/// −11.8 rad/s² equivalent), and −0.0580 → +0.0454 rad/s between 462 and 463
-/// (t = 4.62 s); stick −0.831 → −0.455 and bucket +0.640 → −0.074 rad/s at 3.49 s,
-/// bucket −0.063 → +0.518 rad/s at 4.62 s. The attack angle blend (docs/model.md §10) joins the smoothstep
-/// entry/exit ramps (zero end slope) to a linear drag ramp (slope ≠ 0): only C⁰.
+/// The joint references are continuous in velocity: no step of q̇_r between two samples
+/// larger than what q̈_r explains. (An earlier attack-angle blend joined smoothstep
+/// ramps to a linear drag section and made q̇_r jump at t = 3.49 s and 4.62 s; the blend
+/// is now three smoothsteps, docs/model.md §10.)
 #[test]
 fn reference_joint_velocity_is_continuous() {
     let ctx = Context::builtin().unwrap();
