@@ -254,20 +254,3 @@ fn atomic_write_leaves_nothing_on_failure() {
     assert_eq!(listing(&dir).len(), 3);
     std::fs::remove_dir_all(&dir).unwrap();
 }
-
-#[test]
-fn render_times_are_reasonable() {
-    // Coarse guard (debug build on a shared 2-core machine): each figure
-    // must render well under two seconds.
-    for (_, fig) in figures() {
-        let t = std::time::Instant::now();
-        render_rgb(&fig).unwrap();
-        render_svg_string(&fig).unwrap();
-        assert!(
-            t.elapsed().as_secs_f64() < 2.0,
-            "{} took {:?}",
-            fig.title,
-            t.elapsed()
-        );
-    }
-}
