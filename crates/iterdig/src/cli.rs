@@ -362,13 +362,12 @@ pub fn trench(
 }
 
 /// `iterdig tune`.
-pub fn tune(data: Option<&Path>, repeat: usize, json: bool) -> anyhow::Result<()> {
+pub fn tune(ctx: &Context, data: Option<&Path>, repeat: usize, json: bool) -> anyhow::Result<()> {
     let path = data
         .map(Path::to_path_buf)
         .unwrap_or_else(|| default_data_dir().join("cut_A.csv"));
     let ds = read_dataset(&path).map_err(bad_input)?;
-    let ctx = Context::builtin()?;
-    let rep = crate::tune::tune(&ctx, &ds, repeat)?;
+    let rep = crate::tune::tune(ctx, &ds, repeat)?;
     if json {
         return print_json(&serde_json::to_value(&rep)?);
     }

@@ -182,10 +182,16 @@ enum Command {
     /// The fair tuning: grid search of ILC, DLC and VSO settings minimising the mean
     /// per-pass RMS on cut A only; prints the search and the best settings as TOML.
     Tune {
-        /// Tuning dataset file (default: the shipped data/paper/cut_A.csv). The machine
-        /// and the non-searched settings are always the built-in ones.
+        /// Tuning dataset file (default: the shipped data/paper/cut_A.csv).
         #[arg(long, value_name = "FILE")]
         data: Option<PathBuf>,
+        /// Machine configuration TOML (default: built-in configs/pc05.toml).
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Controller settings TOML whose non-searched values are kept (default:
+        /// built-in configs/controllers.toml).
+        #[arg(long, value_name = "FILE")]
+        settings: Option<PathBuf>,
         /// Extra passes (count) repeating the last recorded disturbance, included in the score.
         #[arg(long, default_value_t = iterdig::benchmark::DEFAULT_REPEAT)]
         repeat: usize,
@@ -488,7 +494,16 @@ fn run(cli: Cli) -> Result<()> {
             let ctx = iterdig::cli::context(config.as_deref(), settings.as_deref())?;
             iterdig::reproduce::run(&ctx, &out, data.as_deref(), quiet)
         }
-        Command::Tune { data, repeat, json } => iterdig::cli::tune(data.as_deref(), repeat, json),
+        Command::Tune {
+            data,
+            config,
+            settings,
+            repeat,
+            json,
+        } => {
+            let ctx = iterdig::cli::context(config.as_deref(), settings.as_deref())?;
+            iterdig::cli::tune(&ctx, data.as_deref(), repeat, json)
+        }
         Command::Bench {
             config,
             repeats,
