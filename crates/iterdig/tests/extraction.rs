@@ -130,7 +130,7 @@ fn extraction_recovers_a_known_servo_disturbance() {
 /// Δ = u_dist(d) − u_dist(0) (same encoder stream), regressed on d. Since d is ADDED to
 /// the servo input, F·y ≈ u_sent + d and Δ ≈ −d: the gain Σ Δ·d / Σ d² must be −1
 /// within 5 % on every joint (a flipped sign gives +1, a wrong valve gain in F a
-/// different magnitude).
+/// different magnitude), and Δ must match −d to within 15 % RMS on every joint.
 #[test]
 fn extraction_has_the_sign_and_gain_of_eq_11() {
     let rt = round_trip();
@@ -160,6 +160,13 @@ fn extraction_has_the_sign_and_gain_of_eq_11() {
         assert!(
             (gain + 1.0).abs() < 0.05,
             "{name}: u_dist responds to d with gain {gain}, expected −1 (u_dist ≈ −d)"
+        );
+        // Stated accuracy of the disturbance-caused part (measured 9 / 4 / 4 %; the boom's
+        // share is its lightly damped hydraulic mode, which F does not contain).
+        assert!(
+            e < 0.15 * s,
+            "{name}: the d-caused part of u_dist misses −d by {:.1} % of RMS(d)",
+            100.0 * e / s
         );
     }
 }
