@@ -9,15 +9,17 @@
 //! 4. the spool opening for which p_A·A_A − p_B·A_B equals the required force
 //!    ([`crate::actuator::Cylinder::steady_spool`]), clamped to [−1, 1].
 //!
-//! It neglects the transient flows that compress the oil (V/β·ṗ) and the spool lag,
-//! both small at excavation speeds; their effect on open-loop tracking is measured
-//! by the tests (`tests/inverse_model.rs` in iterdig-sim).
+//! This per-sample map neglects the transient flows that compress the oil (V/β·ṗ) and
+//! the spool lag. Along a whole trajectory, [`InverseModel::valve_commands_along`] is
+//! the dynamic inverse [`MachineModel::valve_commands_dynamic`] (an inverse simulation of
+//! the spool and chamber dynamics), which includes both: open loop it tracks the default
+//! cut to 0.4 mm RMS against 7.7 mm for the steady map (docs/model.md §5).
 
 use crate::actuator::Actuators;
 use crate::dynamics::rnea;
 use crate::kinematics::ArmModel;
 use crate::params::{ArmParams, Checker, HydraulicParams, ParamIssue};
-use crate::trajectory::{InverseModel, Joint3};
+use crate::trajectory::{InverseModel, Joint3, JointTrajectory};
 use nalgebra::Vector3;
 
 /// Arm + hydraulic actuators: everything needed to simulate or invert the machine.
@@ -74,7 +76,100 @@ impl MachineModel {
     }
 }
 
+/// Substeps of the actuator inverse simulation per sample period.
+const INVERSE_SUBSTEPS: usize = 4;
+
+impl MachineModel {
+    /// Dynamic inverse of the actuators along a sampled trajectory (an *inverse
+    /// simulation*): the rigid-body torques τ_i = rnea(q_i, q̇_i, q̈_i) fix the cylinder
+    /// forces F_i = τ_i/(dl/dq) + F_f(ẋ_i) at every sample; starting from the hold
+    /// pressures of the first sample, the command u_i held over [t_i, t_{i+1}] is the one
+    /// for which the spool lag (exact first order) and the chamber equations
+    /// ṗ = β/V·(Q(x_v, p) ∓ A·ẋ) (explicit Euler in `INVERSE_SUBSTEPS` substeps, ẋ and l
+    /// interpolated) bring the piston force p_A·A_A − p_B·A_B to F_{i+1} at t_{i+1}. Unlike
+    /// the steady map [`InverseModel::valve_commands`] it accounts for the oil's
+    /// compressibility and the spool lag, so the pressure transients at valve reversals
+    /// and the hydraulic resonance are part of F. Commands saturate at ±1.
+    pub fn valve_commands_dynamic(&self, traj: &JointTrajectory) -> Vec<Joint3> {
+        let n = traj.len();
+        let mut out = vec![Joint3::zeros(); n];
+        if n == 0 {
+            return out;
+        }
+        let hy = &self.actuators.hydraulics;
+        let tau: Vec<Joint3> = (0..n)
+            .map(|i| rnea(&self.arm, &traj.q[i], &traj.qd[i], &traj.qdd[i]))
+            .collect();
+        let h = traj.dt / INVERSE_SUBSTEPS as f64;
+        let decay = (-h / hy.valve_time_constant).exp();
+        for j in 0..3 {
+            let c = &self.actuators.cylinders[j];
+            let sign = c.command_sign();
+            // Per sample: length, cylinder velocity, required piston force.
+            let geo: Vec<(f64, f64, f64)> = (0..n)
+                .map(|i| {
+                    let (l, arm) = c.length_and_arm(traj.q[i][j]);
+                    let xd = arm * traj.qd[i][j];
+                    (l, xd, tau[i][j] / arm + c.friction(xd))
+                })
+                .collect();
+            let (mut pa, mut pb) = c.hold_pressures(geo[0].2, hy);
+            let mut spool = 0.0;
+            for i in 0..n - 1 {
+                let (l0, v0, _) = geo[i];
+                let (l1, v1, f1) = geo[i + 1];
+                // State after the period for a held spool command x (cylinder sense).
+                let step = |x: f64| {
+                    let (mut a, mut b, mut sp) = (pa, pb, spool);
+                    for k in 0..INVERSE_SUBSTEPS {
+                        let w = (k as f64 + 0.5) / INVERSE_SUBSTEPS as f64;
+                        let (l, v) = (l0 + w * (l1 - l0), v0 + w * (v1 - v0));
+                        let (va, vb) = c.volumes(l);
+                        let (qa, qb) = c.valve_flows(sp, a, b, hy);
+                        a += h * hy.bulk_modulus / va * (qa - c.area_cap * v);
+                        b += h * hy.bulk_modulus / vb * (qb + c.area_rod * v);
+                        sp = x + (sp - x) * decay;
+                    }
+                    (a, b, sp)
+                };
+                let net = |x: f64| {
+                    let (a, b, _) = step(x);
+                    a * c.area_cap - b * c.area_rod - f1
+                };
+                // The end force grows with the command: bisection on [−1, 1].
+                let x = if net(1.0) <= 0.0 {
+                    1.0
+                } else if net(-1.0) >= 0.0 {
+                    -1.0
+                } else {
+                    let (mut lo, mut hi) = (-1.0f64, 1.0f64);
+                    for _ in 0..40 {
+                        let mid = 0.5 * (lo + hi);
+                        if net(mid) > 0.0 {
+                            hi = mid;
+                        } else {
+                            lo = mid;
+                        }
+                    }
+                    0.5 * (lo + hi)
+                };
+                (pa, pb, spool) = step(x);
+                out[i][j] = sign * x;
+            }
+            // The last sample has no period after it: hold the previous command.
+            if n >= 2 {
+                out[n - 1][j] = out[n - 2][j];
+            }
+        }
+        out
+    }
+}
+
 impl InverseModel for MachineModel {
+    fn valve_commands_along(&self, traj: &JointTrajectory) -> Vec<Joint3> {
+        self.valve_commands_dynamic(traj)
+    }
+
     fn valve_commands(&self, q: &Joint3, qd: &Joint3, qdd: &Joint3) -> Joint3 {
         let tau = rnea(&self.arm, q, qd, qdd);
         Vector3::from_fn(|j, _| {

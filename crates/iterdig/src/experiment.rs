@@ -234,15 +234,26 @@ pub fn rms_path_distance(
     (s / tip.len() as f64).sqrt()
 }
 
+/// Zero-phase differentiation used by the extraction (11): Savitzky–Golay, 41-sample
+/// window (0.41 s), local quintic. The dynamic inverse F·y needs q̈ with little noise
+/// and little attenuation up to the arm's hydraulic modes; on a soil-free pass with a
+/// known servo disturbance and the default encoders this window recovered it best
+/// (raw residue 29 / 6 / 9 % of RMS(d), boom / stick / bucket, against 50 / 10 / 7 %
+/// for the 21-sample cubic default and > 60 % for shorter windows; docs/benchmark.md).
+pub const EXTRACTION_DIFF: DiffSettings = DiffSettings {
+    half_width: 20,
+    order: 5,
+};
+
 /// Disturbances of a recorded pass by (11): u_dist = u_actual − F·y, with F·y from
-/// zero-phase smoothed derivatives of the measured angles.
+/// zero-phase smoothed derivatives of the measured angles ([`EXTRACTION_DIFF`]).
 pub fn extract_disturbance(
     model: &dyn InverseModel,
     dt: f64,
     q_meas: &[Joint3],
     u_actual: &[Joint3],
 ) -> Vec<Joint3> {
-    iterdig_control::estimate_disturbance(model, dt, q_meas, u_actual, &DiffSettings::default())
+    iterdig_control::estimate_disturbance(model, dt, q_meas, u_actual, &EXTRACTION_DIFF)
 }
 
 /// The servo-input disturbance d that replays a recorded pass.
