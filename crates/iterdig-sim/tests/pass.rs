@@ -11,8 +11,9 @@ use iterdig_sim::{MachineConfig, PassLog, Simulator};
 use nalgebra::Vector3;
 
 /// Test 9: the free-motion inverse model F, played open loop (no feedback at all), makes
-/// the simulated arm follow the default cut. F neglects oil compression (V/β·ṗ) and the
-/// spool lag; the lead measured ≈ 8.2 mm RMS, 14.7 mm max.
+/// the simulated arm follow the default cut. F along a trajectory is the dynamic inverse
+/// (spool lag and oil compression included): measured 0.42 mm RMS, 0.66 mm max (the
+/// steady per-sample map alone gave 7.7 mm RMS, 14.5 mm max).
 #[test]
 fn open_loop_f_tracks_the_default_cut() {
     let cfg = MachineConfig::builtin();

@@ -99,9 +99,11 @@ fn round_trip() -> RoundTrip {
 /// is almost all the free-motion residue of (11) (RMS 0.013 / 0.003 / 0.003 without any
 /// disturbance): F·y needs q̈ of the recorded motion, and the boom's lightly damped
 /// hydraulic mode (f_h = 3.76 Hz) amplifies its differentiation error. With ideal
-/// encoders the figures are 19 / 3 / 3 %; with the steady-flow F they were 71 / 23 / 22 %.
+/// encoders the figures are 23 / 5 / 9 % (the d-caused part 1 / 0.3 / 2 %: what remains
+/// is F's own model error on the free motion); with the steady-flow F they were
+/// 71 / 23 / 22 %.
 #[test]
-#[ignore = "not met: (11) on a soil-free pass leaves 29 %/6 %/9 % of RMS(d) (boom/stick/bucket; target 5 %) with the default encoders: the dynamic inverse F needs q̈ from encoder readings, and the boom's lightly damped 3.5 Hz mode amplifies its differentiation error (with ideal encoders 19 %/3 %/3 %); the part of u_dist caused by d is recovered to 18/5/4 % (test extraction_has_the_sign_and_gain_of_eq_11)"]
+#[ignore = "not met: (11) on a soil-free pass leaves 29 %/6 %/9 % of RMS(d) (boom/stick/bucket; target 5 %) with the default encoders: the dynamic inverse F needs q̈ from encoder readings, and the boom's lightly damped 3.8 Hz mode amplifies its differentiation error (with ideal encoders 23 %/5 %/9 %, F's remaining model error); the part of u_dist caused by d is recovered to 18/5/4 % (test extraction_has_the_sign_and_gain_of_eq_11)"]
 fn extraction_recovers_a_known_servo_disturbance() {
     let rt = round_trip();
     let n = rt.d.len();
