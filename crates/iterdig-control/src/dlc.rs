@@ -51,10 +51,11 @@ pub struct DlcSettings {
     pub smooth_half_width: usize,
     /// Cutoff (Hz) of an optional zero-phase Q-filter (forward–backward 2nd-order
     /// Butterworth, amplitude 1/2 at the cutoff) applied to the learned command each
-    /// pass, u_{k+1} ← Q·u_{k+1}. F is a rigid-body, steady-flow model: it does not
-    /// contain the hydraulic resonance, so 1 − T(F + C) of (9) is large there and an
-    /// unfiltered update amplifies the resonance pass after pass (the paper's remark
-    /// on low-pass filtering the learned signal, [13]). `None` = off (the law as printed).
+    /// pass, u_{k+1} ← Q·u_{k+1}. F·y is taken on smoothed derivatives of noisy
+    /// encoder readings, so around the arm's hydraulic resonance, where T·F ≫ 1,
+    /// 1 − T(F + C) of (9) is far from 0 and an unfiltered update amplifies that band
+    /// pass after pass (the paper's remark on low-pass filtering the learned signal,
+    /// [13]; docs/control.md). `None` = off (the law as printed).
     #[serde(default)]
     pub q_filter_hz: Option<f64>,
 }
