@@ -173,16 +173,13 @@ pub fn fig7_tip_trajectories(controllers: &[ControllerPaths], desired: &[(f64, f
             }
         })
         .collect();
-    let n = panels.len().max(1);
-    let cols = n.min(3);
-    let rows = n.div_ceil(cols);
-    Figure {
-        title: "Bucket-tip trajectories per controller".into(),
+    Figure::grid(
+        "Bucket-tip trajectories per controller",
         panels,
-        cols,
-        width: 560 * cols as u32,
-        height: 80 + 460 * rows as u32,
-    }
+        3,
+        560,
+        460,
+    )
 }
 
 fn common_ranges(points: impl Iterator<Item = (f64, f64)>) -> (Range, Range) {
@@ -275,16 +272,7 @@ pub fn fig8_rms(cuts: &[CutRms]) -> Figure {
             per_pass_panel(format!("cut {cut}"), ctrls, "RMS error (cm)", Some(*m))
         })
         .collect();
-    let n = panels.len().max(1);
-    let cols = n.min(2);
-    let rows = n.div_ceil(cols);
-    Figure {
-        title: "RMS tip-to-reference error per pass".into(),
-        panels,
-        cols,
-        width: 640 * cols as u32,
-        height: 80 + 440 * rows as u32,
-    }
+    Figure::grid("RMS tip-to-reference error per pass", panels, 2, 640, 440)
 }
 
 /// Fig. 9c: average error per pass over the field cuts, one curve per

@@ -169,6 +169,29 @@ pub struct Figure {
     pub height: u32,
 }
 
+impl Figure {
+    /// Panels laid out in at most `max_cols` columns, each `cell_w` × `cell_h` pixels,
+    /// plus an 80 px title band.
+    pub fn grid(
+        title: impl Into<String>,
+        panels: Vec<Panel>,
+        max_cols: usize,
+        cell_w: u32,
+        cell_h: u32,
+    ) -> Figure {
+        let n = panels.len().max(1);
+        let cols = n.min(max_cols.max(1));
+        let rows = n.div_ceil(cols);
+        Figure {
+            title: title.into(),
+            panels,
+            cols,
+            width: cell_w * cols as u32,
+            height: 80 + cell_h * rows as u32,
+        }
+    }
+}
+
 /// `n` colours from light grey (first) to black (last), the paper's way of
 /// showing pass order. `n == 1` gives black.
 pub fn grey_ramp(n: usize) -> Vec<Rgb> {
