@@ -98,12 +98,7 @@ pub fn main() {
     // never a panic with exit 101.
     let default_hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
-        let msg = info
-            .payload()
-            .downcast_ref::<String>()
-            .map(String::as_str)
-            .or_else(|| info.payload().downcast_ref::<&str>().copied())
-            .unwrap_or("");
+        let msg = panic_message(info.payload());
         if msg.contains("failed printing to stdout") {
             if msg.contains("Broken pipe") {
                 std::process::exit(0);
@@ -113,7 +108,20 @@ pub fn main() {
                 msg.trim_start_matches("failed printing to stdout: ")
             )));
         }
-        default_hook(info);
+        // Any other panic is a bug, reported once as exit 1 by `main` below with where
+        // it happened; the standard hook's text (and its backtrace) only when asked for
+        // with RUST_BACKTRACE.
+        let at = info
+            .location()
+            .map(|l| format!(" at {}:{}", l.file(), l.line()))
+            .unwrap_or_default();
+        let thread = std::thread::current();
+        let name = thread.name().unwrap_or("unnamed");
+        *PANIC_SITE.lock().unwrap_or_else(|p| p.into_inner()) =
+            Some(format!("thread '{name}' panicked{at}: {msg}"));
+        if std::env::var("RUST_BACKTRACE").is_ok_and(|v| v != "0") {
+            default_hook(info);
+        }
     }));
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -135,9 +143,50 @@ pub fn main() {
             std::process::exit(2);
         }
     };
-    if let Err(e) = run(cli).and_then(|()| output::flush_stdout()) {
-        report(&e);
+    // A panic is a bug: it unwinds (so a staging folder is removed by its `Drop` and no
+    // half-written output is left), is caught here and ends as exit 1, never Rust's 101.
+    // The hook above has already printed the panic's message and location.
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        fault_injection();
+        run(cli).and_then(|()| output::flush_stdout())
+    }));
+    match outcome {
+        Ok(Ok(())) => {}
+        Ok(Err(e)) => report(&e),
+        Err(payload) => {
+            let site = PANIC_SITE.lock().unwrap_or_else(|p| p.into_inner()).take();
+            let what =
+                site.unwrap_or_else(|| format!("panicked: {}", panic_message(payload.as_ref())));
+            report(&error::CliError::Bug(format!(
+                "{what} (a bug in iterdig: please report it with the command line)"
+            )))
+        }
     }
+}
+
+/// Where the last panic happened (thread, file:line, message), set by the panic hook
+/// and read once by `main` when the panic reaches it.
+static PANIC_SITE: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+
+/// The environment variable of the one fault-injection hook, for tests only (in the
+/// manner of git's `GIT_TEST_*` variables): when it is set, the command panics after
+/// its arguments parsed and before it runs, so that a test can check the way a bug
+/// ends (exit code 1, one message). Nothing else reads it. docs/testing.md.
+pub const TEST_PANIC_ENV: &str = "ITERDIG_TEST_PANIC";
+
+fn fault_injection() {
+    if std::env::var_os(TEST_PANIC_ENV).is_some() {
+        panic!("{TEST_PANIC_ENV} is set: panicking on purpose");
+    }
+}
+
+/// The text of a panic's payload (`panic!` with a literal or with arguments).
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> &str {
+    payload
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| payload.downcast_ref::<&str>().copied())
+        .unwrap_or("(no message)")
 }
 
 /// Prints the error once on stderr (a failing stderr cannot be reported) and exits

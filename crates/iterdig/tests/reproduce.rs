@@ -1,6 +1,6 @@
 //! `iterdig reproduce`: the whole paper in one command. Files written (and only
 //! those), Table I in report.html with the paper's values beside this run's,
-//! determinism of a re-run, and (optionally) the report rendered by a headless
+//! the same bytes in every file from a run with one thread and a re-run with two, and (optionally) the report rendered by a headless
 //! chromium given by `ITERDIG_CHROMIUM`.
 
 use serde_json::Value;
@@ -32,8 +32,10 @@ const PAPER_TABLE1: [PaperRow; 4] = [
     ("D", (9, 2.8), (11, 2, 2.3), (13, 4, 2.3)),
 ];
 
-fn reproduce(out: &Path) -> (i32, String, String) {
+/// Runs `reproduce --quick` into `out` in a rayon pool of `threads` threads.
+fn reproduce(out: &Path, threads: &str) -> (i32, String, String) {
     let o = Command::new(env!("CARGO_BIN_EXE_iterdig"))
+        .env("RAYON_NUM_THREADS", threads)
         // --quick: the sweep section with 4 sites per soil (the same files and figures).
         .args([
             "reproduce",
@@ -109,7 +111,7 @@ fn reproduce_writes_the_report_and_is_deterministic() {
     let unrelated = out.join("my_notes.txt");
     std::fs::write(&unrelated, "not iterdig's").unwrap();
 
-    let (c, so, e) = reproduce(&out);
+    let (c, so, e) = reproduce(&out, "1");
     assert_eq!(c, 0, "reproduce failed: {so}\n{e}");
     assert!(so.trim().is_empty(), "--quiet printed: {so}");
 
@@ -204,19 +206,24 @@ fn reproduce_writes_the_report_and_is_deterministic() {
         "figures inlined as SVG"
     );
 
-    // Re-run into the same folder: byte-identical report and table.
-    let report1 = std::fs::read(out.join("report.html")).unwrap();
-    let table1 = std::fs::read(out.join("table1.json")).unwrap();
-    let (c, _, e) = reproduce(&out);
+    // Re-run into the same folder with two threads instead of one: every file the
+    // same bytes (JSON, CSV, Parquet, PNG, SVG, the report), as docs/user-guide.md §9
+    // promises for any thread count.
+    let first: Vec<(String, Vec<u8>)> = files_under(&out)
+        .into_iter()
+        .map(|f| {
+            let b = std::fs::read(out.join(&f)).unwrap();
+            (f, b)
+        })
+        .collect();
+    let (c, _, e) = reproduce(&out, "2");
     assert_eq!(c, 0, "second run: {e}");
-    assert!(
-        std::fs::read(out.join("report.html")).unwrap() == report1,
-        "report.html differs on a re-run"
-    );
-    assert!(
-        std::fs::read(out.join("table1.json")).unwrap() == table1,
-        "table1.json differs on a re-run"
-    );
+    for (f, bytes) in &first {
+        assert!(
+            std::fs::read(out.join(f)).unwrap() == *bytes,
+            "{f} differs between one and two threads"
+        );
+    }
     assert_eq!(files_under(&out), expected, "the re-run left other files");
     assert_eq!(
         std::fs::read_to_string(&unrelated).unwrap(),
