@@ -3,6 +3,7 @@
 use crate::error::{CliError, Result};
 use crate::output::{default_data_dir, outln, print_json, SetupArgs};
 use iterdig_experiments::replay::DEFAULT_REPEAT;
+use iterdig_experiments::tune::TuneGrid;
 use iterdig_experiments::ControllerSettings;
 use iterdig_io::read_dataset;
 use std::path::PathBuf;
@@ -25,6 +26,12 @@ pub struct Args {
     /// in the score.
     #[arg(long, default_value_t = DEFAULT_REPEAT, value_parser = crate::limits::count(0, crate::limits::MAX_TUNE_REPEAT))]
     repeat: usize,
+    /// Grid TOML (the form of configs/tune_grid.toml, the default): per controller
+    /// the values of each key, searched as their product. A table left out is not
+    /// searched (that controller keeps its --settings values); a key left out takes
+    /// the shipped grid's values. Bad keys or values are exit 2 naming the line.
+    #[arg(long, value_name = "FILE")]
+    grid: Option<PathBuf>,
     /// Print the whole search as JSON (scores in m) instead of the top 5 per
     /// controller in cm.
     #[arg(long)]
@@ -43,7 +50,15 @@ pub fn run(a: Args) -> Result {
         .data
         .unwrap_or_else(|| default_data_dir().join("cut_A.csv"));
     let ds = read_dataset(&path).map_err(CliError::input)?;
-    let rep = iterdig_experiments::tune::tune(&ctx, &ds, a.repeat)?;
+    let grid = match &a.grid {
+        None => TuneGrid::builtin(),
+        Some(file) => {
+            let text = std::fs::read_to_string(file)
+                .map_err(|e| CliError::Input(format!("{}: cannot read: {e}", file.display())))?;
+            TuneGrid::from_toml_str(&text, &file.display().to_string(), ctx.reference.joints.dt)?
+        }
+    };
+    let rep = iterdig_experiments::tune::tune_grid(&ctx, &ds, a.repeat, &grid)?;
     if a.json {
         return print_json(&rep);
     }
@@ -52,6 +67,10 @@ pub fn run(a: Args) -> Result {
         rep.valve_gain_d
     )?;
     for c in ["ilc", "dlc", "vso"] {
+        if !rep.trials.iter().any(|t| t.controller == c) {
+            outln!("\n{c}: not searched (the grid leaves it out; its settings kept)")?;
+            continue;
+        }
         outln!(
             "\n{c}: best of {} settings (mean RMS over the passes of {}, cm)",
             rep.trials.iter().filter(|t| t.controller == c).count(),
