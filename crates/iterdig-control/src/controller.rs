@@ -82,6 +82,30 @@ impl std::fmt::Display for ControllerKind {
     }
 }
 
+/// The [`Controller`] methods of a law that sends a per-sample feedforward plus the
+/// [`Core`]'s feedback, u = clamp(u_ff,k + C(e)) (ct, ILC, DLC): all but the learning
+/// step, `end_pass`, which the law writes itself. `$($ff).+` is the field (path from
+/// `self`) holding the feedforward of the pass; the type has a `core: Core` and a
+/// `NAME`. One definition, so the three laws cannot drift apart in how they tick.
+macro_rules! feedforward_plus_feedback {
+    ($($ff:ident).+) => {
+        fn name(&self) -> &'static str {
+            Self::NAME
+        }
+        fn begin_pass(&mut self, pass: usize) {
+            self.core.begin_pass(pass);
+        }
+        fn tick(&mut self, i: usize, q_meas: &Joint3) -> Joint3 {
+            let (i, fb) = self.core.feedback(i, q_meas);
+            $crate::feedback::clamp_command(&(self.$($ff).+[i] + fb))
+        }
+        fn feedforward(&self) -> &[Joint3] {
+            &self.$($ff).+
+        }
+    };
+}
+pub(crate) use feedforward_plus_feedback;
+
 /// State common to every law: reference r, u_F = F·r, feedback C.
 #[derive(Clone, Debug)]
 pub(crate) struct Core {

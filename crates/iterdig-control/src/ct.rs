@@ -1,7 +1,7 @@
 //! `ct`: computed feedforward plus bounded feedback, u = F·r + C(e). No learning.
 
-use crate::controller::{Controller, Core, PassRecord};
-use crate::feedback::{clamp_command, FeedbackSettings};
+use crate::controller::{feedforward_plus_feedback, Controller, Core, PassRecord};
+use crate::feedback::FeedbackSettings;
 use crate::ControlError;
 use iterdig_model::{InverseModel, Joint3, JointTrajectory};
 
@@ -37,20 +37,8 @@ impl CtController {
 }
 
 impl Controller for CtController {
-    fn name(&self) -> &'static str {
-        Self::NAME
-    }
-    fn begin_pass(&mut self, pass: usize) {
-        self.core.begin_pass(pass);
-    }
-    fn tick(&mut self, i: usize, q_meas: &Joint3) -> Joint3 {
-        let (i, fb) = self.core.feedback(i, q_meas);
-        clamp_command(&(self.core.u_ff[i] + fb))
-    }
+    feedforward_plus_feedback!(core.u_ff);
     fn end_pass(&mut self, rec: &PassRecord) -> Result<(), ControlError> {
         self.core.check_record(Self::NAME, rec)
-    }
-    fn feedforward(&self) -> &[Joint3] {
-        &self.core.u_ff
     }
 }

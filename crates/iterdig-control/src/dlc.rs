@@ -8,8 +8,10 @@
 //! the inverse model. Pass k+1 sends u = clamp(F·r + u_{k+1} + C(e)); pass 1 has
 //! u_1 = 0. With F = G⁻¹ the error obeys (10): e_{k+1} = −T(d_{k+1} − d_k).
 
-use crate::controller::{check_finite, column, Controller, Core, PassRecord};
-use crate::feedback::{clamp_command, FeedbackSettings};
+use crate::controller::{
+    check_finite, column, feedforward_plus_feedback, Controller, Core, PassRecord,
+};
+use crate::feedback::FeedbackSettings;
 use crate::ControlError;
 use iterdig_model::signal::{
     filtfilt_lowpass_padded, moving_average_centered, smooth_derivatives_at_rest, DiffSettings,
@@ -251,16 +253,7 @@ fn map_columns(v: &mut [Joint3], f: impl Fn(&[f64]) -> Vec<f64>) {
 }
 
 impl Controller for DlcController {
-    fn name(&self) -> &'static str {
-        Self::NAME
-    }
-    fn begin_pass(&mut self, pass: usize) {
-        self.core.begin_pass(pass);
-    }
-    fn tick(&mut self, i: usize, q_meas: &Joint3) -> Joint3 {
-        let (i, fb) = self.core.feedback(i, q_meas);
-        clamp_command(&(self.total[i] + fb))
-    }
+    feedforward_plus_feedback!(total);
     fn end_pass(&mut self, rec: &PassRecord) -> Result<(), ControlError> {
         self.core.check_record(Self::NAME, rec)?;
         let mut next = estimate_disturbance(
@@ -293,8 +286,5 @@ impl Controller for DlcController {
             .collect();
         self.learned = next;
         Ok(())
-    }
-    fn feedforward(&self) -> &[Joint3] {
-        &self.total
     }
 }

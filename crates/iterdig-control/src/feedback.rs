@@ -48,26 +48,23 @@ impl Default for FeedbackSettings {
 
 /// Check that `v` is finite and ≥ 0, naming `key` otherwise.
 pub(crate) fn check_nonneg(key: String, v: f64) -> Result<(), ControlError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(ControlError::InvalidSetting {
-            key,
-            value: format!("{v}"),
-            expected: "a finite number >= 0".into(),
-        })
-    }
+    check_finite_and(key, v, v >= 0.0, ">= 0")
 }
 
 /// Check that `v` is finite and > 0, naming `key` otherwise.
 pub(crate) fn check_pos(key: String, v: f64) -> Result<(), ControlError> {
-    if v.is_finite() && v > 0.0 {
+    check_finite_and(key, v, v > 0.0, "> 0")
+}
+
+/// `Ok` when `v` is finite and `holds`; else the error naming `key` and `bound`.
+fn check_finite_and(key: String, v: f64, holds: bool, bound: &str) -> Result<(), ControlError> {
+    if v.is_finite() && holds {
         Ok(())
     } else {
         Err(ControlError::InvalidSetting {
             key,
             value: format!("{v}"),
-            expected: "a finite number > 0".into(),
+            expected: format!("a finite number {bound}"),
         })
     }
 }

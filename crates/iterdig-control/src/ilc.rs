@@ -7,8 +7,8 @@
 //! 1/2 at the cutoff) applied to the learned part only (F·r is never filtered).
 //! Pass 1 uses u_1 = F·r. The command is u = clamp(u_k + C(e)).
 
-use crate::controller::{check_finite, Controller, Core, PassRecord};
-use crate::feedback::{check_below_nyquist, check_nonneg, clamp_command, FeedbackSettings};
+use crate::controller::{check_finite, feedforward_plus_feedback, Controller, Core, PassRecord};
+use crate::feedback::{check_below_nyquist, check_nonneg, FeedbackSettings};
 use crate::ControlError;
 use iterdig_model::signal::{
     central_difference, filtfilt_lowpass_padded, moving_average_centered, Padding,
@@ -175,16 +175,7 @@ impl IlcController {
 }
 
 impl Controller for IlcController {
-    fn name(&self) -> &'static str {
-        Self::NAME
-    }
-    fn begin_pass(&mut self, pass: usize) {
-        self.core.begin_pass(pass);
-    }
-    fn tick(&mut self, i: usize, q_meas: &Joint3) -> Joint3 {
-        let (i, fb) = self.core.feedback(i, q_meas);
-        clamp_command(&(self.u[i] + fb))
-    }
+    feedforward_plus_feedback!(u);
     fn end_pass(&mut self, rec: &PassRecord) -> Result<(), ControlError> {
         self.core.check_record(Self::NAME, rec)?;
         let n = self.core.n();
@@ -210,8 +201,5 @@ impl Controller for IlcController {
         check_finite(Self::NAME, rec.pass, &next)?;
         self.u = next;
         Ok(())
-    }
-    fn feedforward(&self) -> &[Joint3] {
-        &self.u
     }
 }

@@ -147,13 +147,7 @@ fn ilc_update_is_the_pd_law() {
         .map(|i| r.q[i] - Joint3::from_fn(|j, _| a[j] + b[j] * t(i)))
         .collect();
     let u_sent = vec![Joint3::zeros(); r.len()];
-    c.end_pass(&PassRecord {
-        pass: 1,
-        dt: r.dt,
-        q_meas: &q_meas,
-        u_sent: &u_sent,
-    })
-    .unwrap();
+    learn(&mut c, 1, r.dt, &q_meas, &u_sent).unwrap();
     // interior: the moving average (half width 3) of the central difference sees only the
     // ramp; the lead shifts the sample by 2.
     for i in 4..r.len() - 2 - 4 {
@@ -192,13 +186,7 @@ fn ilc_q_filter_leaves_f_r_untouched_and_smooths_the_learned_part() {
     let q_meas: Vec<Joint3> = (0..r.len())
         .map(|i| r.q[i] - Joint3::from_fn(|j, _| w(j, i as f64 * r.dt)))
         .collect();
-    c.end_pass(&PassRecord {
-        pass: 1,
-        dt: r.dt,
-        q_meas: &q_meas,
-        u_sent: &r.q,
-    })
-    .unwrap();
+    learn(&mut c, 1, r.dt, &q_meas, &r.q).unwrap();
     let ffr = MODEL.inverse(&r);
     // interior 0.5 s from either end: > 10 filter time constants √2/(2π f_c) = 45 ms
     for i in 50..150 {
@@ -228,14 +216,7 @@ fn record_length_and_dt_mismatch_are_errors() {
         Box::new(VsoController::new(&r, &MODEL, &fb, &VsoSettings::default()).unwrap()),
     ];
     for c in all.iter_mut() {
-        let err = c
-            .end_pass(&PassRecord {
-                pass: 3,
-                dt: r.dt,
-                q_meas: &full,
-                u_sent: &short,
-            })
-            .unwrap_err();
+        let err = learn(c.as_mut(), 3, r.dt, &full, &short).unwrap_err();
         assert_eq!(
             err,
             ControlError::LengthMismatch {
@@ -246,14 +227,7 @@ fn record_length_and_dt_mismatch_are_errors() {
                 expected: 100
             }
         );
-        let err = c
-            .end_pass(&PassRecord {
-                pass: 4,
-                dt: 0.02,
-                q_meas: &full,
-                u_sent: &full,
-            })
-            .unwrap_err();
+        let err = learn(c.as_mut(), 4, 0.02, &full, &full).unwrap_err();
         assert!(
             matches!(err, ControlError::SamplePeriodMismatch { pass: 4, .. }),
             "{err}"
@@ -278,14 +252,7 @@ fn non_finite_learning_is_an_error_naming_controller_pass_joint_sample() {
         ..IlcSettings::default()
     };
     let mut c = IlcController::new(&r, &MODEL, &FeedbackSettings::default(), &s).unwrap();
-    let err = c
-        .end_pass(&PassRecord {
-            pass: 2,
-            dt: r.dt,
-            q_meas: &q,
-            u_sent: &u,
-        })
-        .unwrap_err();
+    let err = learn(&mut c, 2, r.dt, &q, &u).unwrap_err();
     assert!(
         matches!(
             err,
@@ -305,14 +272,7 @@ fn non_finite_learning_is_an_error_naming_controller_pass_joint_sample() {
     q[40][1] = 1e308;
     q[41][1] = -1e308;
     let before = c.feedforward().to_vec();
-    let err = c
-        .end_pass(&PassRecord {
-            pass: 2,
-            dt: r.dt,
-            q_meas: &q,
-            u_sent: &u,
-        })
-        .unwrap_err();
+    let err = learn(&mut c, 2, r.dt, &q, &u).unwrap_err();
     match &err {
         ControlError::NonFiniteCommand {
             controller,
@@ -352,14 +312,7 @@ fn non_finite_learning_is_an_error_naming_controller_pass_joint_sample() {
     .unwrap();
     let mut us = u.clone();
     us[7][2] = f64::INFINITY;
-    let err = d
-        .end_pass(&PassRecord {
-            pass: 5,
-            dt: r.dt,
-            q_meas: &r.q,
-            u_sent: &us,
-        })
-        .unwrap_err();
+    let err = learn(&mut d, 5, r.dt, &r.q, &us).unwrap_err();
     assert!(
         matches!(
             err,
@@ -378,14 +331,7 @@ fn non_finite_learning_is_an_error_naming_controller_pass_joint_sample() {
     let mut q = r.q.clone();
     q[7][2] = 1e308; // F·y overflows in the Savitzky–Golay sums
     q[8][2] = -1e308;
-    let err = d
-        .end_pass(&PassRecord {
-            pass: 5,
-            dt: r.dt,
-            q_meas: &q,
-            u_sent: &us,
-        })
-        .unwrap_err();
+    let err = learn(&mut d, 5, r.dt, &q, &us).unwrap_err();
     assert!(
         matches!(
             err,

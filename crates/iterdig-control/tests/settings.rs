@@ -127,24 +127,54 @@ fn validation_names_key_value_and_range() {
         }
     );
     assert!(err.to_string().contains("feedback.kp[1]") && err.to_string().contains("-2"));
-    let fb = FeedbackSettings {
-        kd: [0.0, 0.0, f64::NAN],
-        ..FeedbackSettings::default()
-    };
-    assert!(fb
-        .validate(0.01)
-        .unwrap_err()
-        .to_string()
-        .contains("feedback.kd[2]"));
-    let fb = FeedbackSettings {
-        velocity_filter_hz: 0.0,
-        ..FeedbackSettings::default()
-    };
-    assert!(fb
-        .validate(0.01)
-        .unwrap_err()
-        .to_string()
-        .contains("velocity_filter_hz"));
+    // Each bad value is refused naming its key.
+    for (refused, key) in [
+        (
+            FeedbackSettings {
+                kd: [0.0, 0.0, f64::NAN],
+                ..FeedbackSettings::default()
+            }
+            .validate(0.01),
+            "feedback.kd[2]",
+        ),
+        (
+            FeedbackSettings {
+                velocity_filter_hz: 0.0,
+                ..FeedbackSettings::default()
+            }
+            .validate(0.01),
+            "velocity_filter_hz",
+        ),
+        (
+            IlcSettings {
+                q_filter_hz: Some(60.0),
+                ..IlcSettings::default()
+            }
+            .validate(0.01),
+            "ilc.q_filter_hz",
+        ),
+        (
+            IlcSettings {
+                p: [0.0, f64::INFINITY, 0.0],
+                ..IlcSettings::default()
+            }
+            .validate(0.01),
+            "ilc.p[1]",
+        ),
+        (
+            DlcSettings {
+                diff_half_width: 1,
+                diff_order: 3,
+                smooth_half_width: 0,
+                q_filter_hz: None,
+            }
+            .validate(0.01),
+            "dlc.diff_order",
+        ),
+    ] {
+        let m = refused.unwrap_err().to_string();
+        assert!(m.contains(key), "`{m}` lacks `{key}`");
+    }
     FeedbackSettings::default().validate(0.01).unwrap();
     // The Nyquist bound follows the sample rate: 30 Hz is fine at 100 Hz, not at 50 Hz.
     let fb = FeedbackSettings {
@@ -157,35 +187,6 @@ fn validation_names_key_value_and_range() {
         "invalid setting `feedback.velocity_filter_hz` = 30: expected a cutoff in (0, 25) Hz, below the Nyquist frequency of the 50 Hz sample rate (path.sample_rate_hz)"
     );
 
-    let ilc = IlcSettings {
-        q_filter_hz: Some(60.0),
-        ..IlcSettings::default()
-    };
-    assert!(ilc
-        .validate(0.01)
-        .unwrap_err()
-        .to_string()
-        .contains("ilc.q_filter_hz"));
-    let ilc = IlcSettings {
-        p: [0.0, f64::INFINITY, 0.0],
-        ..IlcSettings::default()
-    };
-    assert!(ilc
-        .validate(0.01)
-        .unwrap_err()
-        .to_string()
-        .contains("ilc.p[1]"));
-    let dlc = DlcSettings {
-        diff_half_width: 1,
-        diff_order: 3,
-        smooth_half_width: 0,
-        q_filter_hz: None,
-    };
-    assert!(dlc
-        .validate(0.01)
-        .unwrap_err()
-        .to_string()
-        .contains("dlc.diff_order"));
     // The DLC's Q-filter against the rate: 60 Hz is below 100 Hz's Nyquist frequency
     // at 200 Hz only.
     let dlc = DlcSettings {

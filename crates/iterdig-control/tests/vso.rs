@@ -13,16 +13,25 @@ const DT: f64 = 0.01;
 const M: f64 = 0.05;
 const C: f64 = 1.0;
 
-/// Continuous plant m·ÿ + c·ẏ = v, v held over a tick, RK4 with 100 sub-steps.
+/// Continuous plant m·ÿ + c·ẏ = v, v held over a tick, RK4 with 100 sub-steps; m, c
+/// are the observer's M, C ([`Continuous::matched`]) or its own (model mismatch).
 #[derive(Clone, Copy)]
 struct Continuous {
     y: f64,
     v: f64,
+    m: f64,
+    c: f64,
 }
 
 impl Continuous {
+    /// At y, ẏ = v with the observer's coefficients M, C.
+    fn matched(y: f64, v: f64) -> Self {
+        Self { y, v, m: M, c: C }
+    }
+
     fn step(&mut self, input: f64) {
-        let f = |s: [f64; 2]| [s[1], (input - C * s[1]) / M];
+        let (m, c) = (self.m, self.c);
+        let f = |s: [f64; 2]| [s[1], (input - c * s[1]) / m];
         let h = DT / 100.0;
         let mut s = [self.y, self.v];
         for _ in 0..100 {
@@ -65,7 +74,7 @@ fn from_poles_places_a_triple_pole() {
 fn observer_tracks_a_constant_disturbance_with_zero_steady_state_error() {
     for p in [distinct_poles(), VsoJointSettings::default()] {
         let mut obs = VsObserver::new(&p, DT).unwrap();
-        let mut plant = Continuous { y: 0.3, v: 0.0 };
+        let mut plant = Continuous::matched(0.3, 0.0);
         obs.reset(plant.y, 0.0, 0.0);
         let dist = -0.25;
         for i in 0..600 {
@@ -90,7 +99,7 @@ fn observer_tracks_a_constant_disturbance_with_zero_steady_state_error() {
 #[test]
 fn observer_estimates_a_slowly_varying_disturbance() {
     let mut obs = VsObserver::new(&distinct_poles(), DT).unwrap();
-    let mut plant = Continuous { y: 0.0, v: 0.0 };
+    let mut plant = Continuous::matched(0.0, 0.0);
     obs.reset(0.0, 0.0, 0.0);
     let mut worst: f64 = 0.0;
     for i in 0..500 {
@@ -197,7 +206,7 @@ fn stiff_sliding_term_is_substepped() {
     let obs = VsObserver::new(&p, DT).unwrap();
     assert!(obs.substeps() > 100, "{}", obs.substeps());
     let mut obs = obs;
-    let mut plant = Continuous { y: 0.0, v: 0.0 };
+    let mut plant = Continuous::matched(0.0, 0.0);
     obs.reset(0.0, 0.0, 0.0);
     for _ in 0..300 {
         let y0 = plant.y;
@@ -230,10 +239,19 @@ fn moving_reference(n: usize) -> JointTrajectory {
     }
 }
 
-fn run_loop(ctrl: &mut dyn Controller, r: &JointTrajectory, dist: Joint3) -> Vec<Joint3> {
+/// The loop of the in-loop tests: `ctrl` on three plants with coefficients m, c
+/// starting on the reference, `dist` added to the command from t = 1 s; the tracking
+/// error r − y of every tick.
+fn run_loop(
+    ctrl: &mut dyn Controller,
+    r: &JointTrajectory,
+    dist: Joint3,
+    (m, c): (f64, f64),
+) -> Vec<Joint3> {
     let mut plants = [0, 1, 2].map(|j| Continuous {
-        y: r.q[0][j],
-        v: r.qd[0][j],
+        m,
+        c,
+        ..Continuous::matched(r.q[0][j], r.qd[0][j])
     });
     ctrl.begin_pass(1);
     let mut e = Vec::new();
@@ -253,10 +271,20 @@ fn run_loop(ctrl: &mut dyn Controller, r: &JointTrajectory, dist: Joint3) -> Vec
     e
 }
 
-#[test]
-fn vso_controller_cancels_a_constant_disturbance_in_the_loop() {
-    let r = moving_reference(500);
-    let model = LinearModel { m: M, c: C };
+/// Largest tracking error after tick 400 (the last second of [`run_loop`]).
+fn tail(e: &[Joint3]) -> f64 {
+    e[400..].iter().map(|v| v.amax()).fold(0.0, f64::max)
+}
+
+/// The in-loop tests' set-up: a moving reference, the exact model, the feedback, the
+/// VSO with triple poles at −30 rad/s, and a constant disturbance.
+fn in_loop() -> (
+    JointTrajectory,
+    LinearModel,
+    FeedbackSettings,
+    VsoSettings,
+    Joint3,
+) {
     let fb = FeedbackSettings {
         kp: [2.0; 3],
         kd: [0.05; 3],
@@ -269,11 +297,17 @@ fn vso_controller_cancels_a_constant_disturbance_in_the_loop() {
         bucket: j,
     };
     let dist = Joint3::new(0.2, -0.15, 0.1);
+    let model = LinearModel { m: M, c: C };
+    (moving_reference(500), model, fb, settings, dist)
+}
+
+#[test]
+fn vso_controller_cancels_a_constant_disturbance_in_the_loop() {
+    let (r, model, fb, settings, dist) = in_loop();
     let mut vso = VsoController::new(&r, &model, &fb, &settings).unwrap();
     let mut ct = CtController::new(&r, &model, &fb).unwrap();
-    let e_vso = run_loop(&mut vso, &r, dist);
-    let e_ct = run_loop(&mut ct, &r, dist);
-    let tail = |e: &[Joint3]| e[400..].iter().map(|v| v.amax()).fold(0.0, f64::max);
+    let e_vso = run_loop(&mut vso, &r, dist, (M, C));
+    let e_ct = run_loop(&mut ct, &r, dist, (M, C));
     eprintln!("tail error: vso {:e}, ct {:e}", tail(&e_vso), tail(&e_ct));
     assert!(tail(&e_ct) > 0.02);
     assert!(tail(&e_vso) < 1e-3, "{}", tail(&e_vso));
@@ -336,35 +370,6 @@ fn saturated_observer_follows_the_closed_form_of_its_reaching_phase() {
     assert!((obs.disturbance() - 0.1 * -l2 * w).abs() < 1e-7);
 }
 
-/// A plant m_p·ÿ + c_p·ẏ = v with its own coefficients (model mismatch).
-#[derive(Clone, Copy)]
-struct Mismatched {
-    y: f64,
-    v: f64,
-    m: f64,
-    c: f64,
-}
-
-impl Mismatched {
-    fn step(&mut self, input: f64) {
-        let (m, c) = (self.m, self.c);
-        let f = |s: [f64; 2]| [s[1], (input - c * s[1]) / m];
-        let h = DT / 100.0;
-        let mut s = [self.y, self.v];
-        for _ in 0..100 {
-            let k1 = f(s);
-            let k2 = f([s[0] + 0.5 * h * k1[0], s[1] + 0.5 * h * k1[1]]);
-            let k3 = f([s[0] + 0.5 * h * k2[0], s[1] + 0.5 * h * k2[1]]);
-            let k4 = f([s[0] + h * k3[0], s[1] + h * k3[1]]);
-            for i in 0..2 {
-                s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-            }
-        }
-        self.y = s[0];
-        self.v = s[1];
-    }
-}
-
 /// Model mismatch: the observer's m, d differ from the plant's (m_p = 1.5·m,
 /// c_p = 0.7·d). It then estimates the lumped disturbance that makes its own model
 /// reproduce the motion, δ* = δ + (m − m_p)·ÿ + (d − c_p)·ẏ. Open loop with a constant
@@ -374,11 +379,10 @@ impl Mismatched {
 fn under_model_mismatch_the_observer_estimates_the_lumped_disturbance() {
     let p = VsoJointSettings::default();
     let mut obs = VsObserver::new(&p, DT).unwrap();
-    let mut plant = Mismatched {
-        y: 0.0,
-        v: 0.0,
+    let mut plant = Continuous {
         m: 1.5 * p.m,
         c: 0.7 * p.d,
+        ..Continuous::matched(0.0, 0.0)
     };
     obs.reset(0.0, 0.0, 0.0);
     let (u, dist) = (0.1, -0.05);
@@ -406,49 +410,12 @@ fn under_model_mismatch_the_observer_estimates_the_lumped_disturbance() {
 /// above) to 7.3e-3 rad; `ct` keeps an error of 0.14 rad.
 #[test]
 fn vso_controller_cancels_a_disturbance_under_model_mismatch() {
-    let r = moving_reference(500);
-    let model = LinearModel { m: M, c: C };
-    let fb = FeedbackSettings {
-        kp: [2.0; 3],
-        kd: [0.05; 3],
-        velocity_filter_hz: 5.0,
-    };
-    let j = VsoJointSettings::from_poles(M, C, 30.0, 0.02);
-    let settings = VsoSettings {
-        boom: j,
-        stick: j,
-        bucket: j,
-    };
-    let dist = Joint3::new(0.2, -0.15, 0.1);
-    let run = |ctrl: &mut dyn Controller| {
-        let mut plants = [0, 1, 2].map(|k| Mismatched {
-            y: r.q[0][k],
-            v: r.qd[0][k],
-            m: 1.5 * M,
-            c: 0.7 * C,
-        });
-        ctrl.begin_pass(1);
-        let mut worst: f64 = 0.0;
-        for i in 0..r.len() {
-            let y = Joint3::new(plants[0].y, plants[1].y, plants[2].y);
-            if i >= 400 {
-                worst = worst.max((r.q[i] - y).amax());
-            }
-            let u = ctrl.tick(i, &y);
-            let d = if i as f64 * DT >= 1.0 {
-                dist
-            } else {
-                Joint3::zeros()
-            };
-            for k in 0..3 {
-                plants[k].step(u[k] + d[k]);
-            }
-        }
-        worst
-    };
+    let (r, model, fb, settings, dist) = in_loop();
+    let plant = (1.5 * M, 0.7 * C);
     let mut vso = VsoController::new(&r, &model, &fb, &settings).unwrap();
     let mut ct = CtController::new(&r, &model, &fb).unwrap();
-    let (e_vso, e_ct) = (run(&mut vso), run(&mut ct));
+    let e_vso = tail(&run_loop(&mut vso, &r, dist, plant));
+    let e_ct = tail(&run_loop(&mut ct, &r, dist, plant));
     println!("mismatch, tail error: vso {e_vso:.3e}, ct {e_ct:.3e} rad");
     // Measured (deterministic): vso 7.26e-3 rad, ct 0.1425 rad, ratio 0.051. Bounds: vso
     // < 1e-2 rad and < 0.1·ct; ct > 0.02 rad. An observer that ignored its input u (or

@@ -5,7 +5,7 @@ use crate::error::{ExperimentError, Result};
 use crate::field::{run_field, run_record};
 use crate::law::Law;
 use crate::progress::Progress;
-use crate::record::RunRecord;
+use crate::record::{Records, RunRecord};
 use crate::setup::Context;
 use iterdig_model::rng::derive_seed;
 use iterdig_sim::ClampedFraction;
@@ -48,9 +48,21 @@ pub struct LiveResult {
     pub clamped_fraction_per_valve: Vec<[f64; 3]>,
     /// Per cut (site), per pass fraction of samples with any valve at ±1.
     pub per_cut_clamped_fraction: Vec<Vec<f64>>,
-    /// Per cut, the run's record, only from [`live_trials_recorded`] (for `--mcap`).
+    /// Per cut, the run's record, only from [`live_trials_with`] with [`Records::Keep`] (for `--mcap`).
     #[serde(skip)]
     pub records: Vec<RunRecord>,
+}
+
+/// What a live-soil trial digs: `cuts` cuts (fresh sites) of `passes` passes per
+/// controller, cut c at site `derive_seed(seed, c)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LiveSpec {
+    /// Cuts (sites) per controller, ≥ 1.
+    pub cuts: usize,
+    /// Passes per cut, ≥ 1.
+    pub passes: usize,
+    /// Base seed of the sites.
+    pub seed: u64,
 }
 
 /// Each controller digs `cuts` cuts of `passes` passes; cut c is at site
@@ -64,33 +76,21 @@ pub fn live_trials<L: Law>(
     seed: u64,
     progress: &dyn Progress,
 ) -> Result<LiveTrials> {
-    live_kept(ctx, laws, soil, cuts, passes, seed, false, progress)
+    let spec = LiveSpec { cuts, passes, seed };
+    live_trials_with(ctx, laws, soil, &spec, Records::Skip, progress)
 }
 
-/// As [`live_trials`], each result also keeping the [`RunRecord`] of every cut.
-pub fn live_trials_recorded<L: Law>(
+/// As [`live_trials`], each result keeping the [`RunRecord`] of every cut when
+/// `records` says so.
+pub fn live_trials_with<L: Law>(
     ctx: &Context,
     laws: &[L],
     soil: &SoilParams,
-    cuts: usize,
-    passes: usize,
-    seed: u64,
+    spec: &LiveSpec,
+    records: Records,
     progress: &dyn Progress,
 ) -> Result<LiveTrials> {
-    live_kept(ctx, laws, soil, cuts, passes, seed, true, progress)
-}
-
-#[allow(clippy::too_many_arguments)]
-fn live_kept<L: Law>(
-    ctx: &Context,
-    laws: &[L],
-    soil: &SoilParams,
-    cuts: usize,
-    passes: usize,
-    seed: u64,
-    keep: bool,
-    progress: &dyn Progress,
-) -> Result<LiveTrials> {
+    let LiveSpec { cuts, passes, seed } = *spec;
     if cuts == 0 || passes == 0 {
         return Err(ExperimentError::input(
             "--cuts and --passes must be at least 1",
@@ -110,7 +110,7 @@ fn live_kept<L: Law>(
     type Cut = (Vec<f64>, Vec<ClampedFraction>, Option<RunRecord>);
     let runs: Vec<Result<Cut>> = crate::par::map(&jobs, |&(k, c)| {
         let r = run_field(ctx, &laws[k], soil, derive_seed(seed, c as u64), passes)
-            .map(|r| (keep.then(|| run_record(&r)), r))
+            .map(|r| (records.then(|| run_record(&r)), r))
             .map(|(rec, r)| (r.rms_m, r.clamped, rec));
         progress.job_done();
         r

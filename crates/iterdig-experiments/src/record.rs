@@ -2,13 +2,39 @@
 //! `--mcap`, docs/formats.md): every pass's measured angles, rates, commands, tip and
 //! soil force, the terrain before and after each pass, and where the base stood.
 //!
-//! The experiments keep it only when asked (`replay_all_recorded`,
-//! `live_trials_recorded`, `trench_recorded`): a pass is about 100 kB, so a long run
-//! would otherwise carry megabytes its JSON never shows.
+//! The experiments keep it only when asked ([`Records::Keep`] to `replay_all_with`,
+//! `live_trials_with`, `trench_with`): a pass is about 100 kB, so a long run would
+//! otherwise carry megabytes its JSON never shows.
 
 use iterdig_io::{FieldLog, PassLog as IoPassLog};
 use iterdig_sim::pass::SimulatedPass;
 use iterdig_soil::ProfilePoint;
+
+/// Whether a run keeps its [`RunRecord`] beside its metrics (see the module doc).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Records {
+    /// Only the metrics (the JSON results).
+    #[default]
+    Skip,
+    /// The metrics and every pass's record (for an export such as `--mcap`).
+    Keep,
+}
+
+impl Records {
+    /// [`Records::Keep`] when `keep`, else [`Records::Skip`].
+    pub fn kept_if(keep: bool) -> Self {
+        if keep {
+            Self::Keep
+        } else {
+            Self::Skip
+        }
+    }
+
+    /// `Some(f())` when the records are kept.
+    pub fn then<T>(self, f: impl FnOnce() -> T) -> Option<T> {
+        (self == Self::Keep).then(f)
+    }
+}
 
 /// What an export of one run needs (see the module doc).
 #[derive(Clone, Debug, Default, PartialEq)]

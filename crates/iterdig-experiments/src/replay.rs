@@ -10,7 +10,7 @@ use crate::extraction::{servo_disturbance, ServoDisturbances};
 use crate::law::Law;
 use crate::metrics::{rms_path_distance, rms_tip_error};
 use crate::progress::Progress;
-use crate::record::RunRecord;
+use crate::record::{Records, RunRecord};
 use crate::setup::Context;
 use iterdig_control::{Controller, ControllerKind};
 use iterdig_io::Dataset;
@@ -61,26 +61,17 @@ pub fn replay_all<L: Law>(
     repeat: usize,
     progress: &dyn Progress,
 ) -> Result<Vec<CutReplay>> {
-    replay_all_kept(ctx, cuts, laws, repeat, false, progress)
+    replay_all_with(ctx, cuts, laws, repeat, Records::Skip, progress)
 }
 
-/// As [`replay_all`], each run also keeping its [`RunRecord`] (for an export).
-pub fn replay_all_recorded<L: Law>(
+/// As [`replay_all`], each run keeping its [`RunRecord`] (for an export) when
+/// `records` says so.
+pub fn replay_all_with<L: Law>(
     ctx: &Context,
     cuts: &[Dataset],
     laws: &[L],
     repeat: usize,
-    progress: &dyn Progress,
-) -> Result<Vec<CutReplay>> {
-    replay_all_kept(ctx, cuts, laws, repeat, true, progress)
-}
-
-fn replay_all_kept<L: Law>(
-    ctx: &Context,
-    cuts: &[Dataset],
-    laws: &[L],
-    repeat: usize,
-    keep: bool,
+    records: Records,
     progress: &dyn Progress,
 ) -> Result<Vec<CutReplay>> {
     let jobs: Vec<(usize, &L)> = (0..cuts.len())
@@ -98,7 +89,7 @@ fn replay_all_kept<L: Law>(
     let runs: Vec<Result<ReplayRun>> = crate::par::map(&jobs, |(c, k)| {
         let r = check_dataset(ctx, &cuts[*c]).and_then(|()| {
             let mut ctrl = k.build(ctx)?;
-            replay_kept(ctx, k.name(), ctrl.as_mut(), &cuts[*c], repeat, keep)
+            replay_kept(ctx, k.name(), ctrl.as_mut(), &cuts[*c], repeat, records)
         });
         progress.job_done();
         r
@@ -136,7 +127,7 @@ pub struct ReplayRun {
     /// from the logged commands ([`clamped_samples`]).
     #[serde(skip)]
     pub clamped: Vec<(usize, usize)>,
-    /// Every pass's log, only from [`replay_all_recorded`] (for `--mcap`).
+    /// Every pass's log, only from [`replay_all_with`] with [`Records::Keep`] (for `--mcap`).
     #[serde(skip)]
     pub record: Option<RunRecord>,
 }
@@ -242,7 +233,7 @@ pub fn replay_controller(
     data: &Dataset,
     repeat: usize,
 ) -> Result<ReplayRun> {
-    replay_kept(ctx, name, ctrl, data, repeat, false)
+    replay_kept(ctx, name, ctrl, data, repeat, Records::Skip)
 }
 
 fn replay_kept(
@@ -251,7 +242,7 @@ fn replay_kept(
     ctrl: &mut dyn Controller,
     data: &Dataset,
     repeat: usize,
-    keep: bool,
+    records: Records,
 ) -> Result<ReplayRun> {
     check_dataset(ctx, data)?;
     let mut plan = ReplayPlan {
@@ -263,7 +254,7 @@ fn replay_kept(
             path_rms_m: Vec::new(),
             tips: Vec::new(),
             clamped: Vec::new(),
-            record: keep.then(RunRecord::default),
+            record: records.then(RunRecord::default),
         },
     };
     ctx.simulator()

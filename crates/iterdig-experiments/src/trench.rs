@@ -4,7 +4,7 @@
 use crate::error::{ExperimentError, Result};
 use crate::law::Law;
 use crate::metrics::rms_tip_error;
-use crate::record::{profile_xz, RunRecord};
+use crate::record::{profile_xz, Records, RunRecord};
 use crate::setup::Context;
 use iterdig_model::rng::derive_seed;
 use iterdig_sim::pass::{PassInputs, PassPlan, SimulatedPass};
@@ -68,7 +68,7 @@ pub struct TrenchResult {
     #[serde(skip)]
     pub desired: Vec<(f64, f64)>,
     /// Every pass of every cut, the terrain around each pass and the base of each
-    /// pass; only from [`trench_recorded`] (for `--mcap`).
+    /// pass; only from [`trench_with`] with [`Records::Keep`] (for `--mcap`).
     #[serde(skip)]
     pub record: Option<RunRecord>,
 }
@@ -83,18 +83,7 @@ pub fn trench(
     spec: &TrenchSpec,
     seed: u64,
 ) -> Result<TrenchResult> {
-    trench_kept(base_ctx, law, soil, spec, seed, false)
-}
-
-/// As [`trench`], also keeping the run's [`RunRecord`].
-pub fn trench_recorded(
-    base_ctx: &Context,
-    law: impl Law,
-    soil: &SoilParams,
-    spec: &TrenchSpec,
-    seed: u64,
-) -> Result<TrenchResult> {
-    trench_kept(base_ctx, law, soil, spec, seed, true)
+    trench_with(base_ctx, law, soil, spec, seed, Records::Skip)
 }
 
 /// The context of every cut of a trench: `base_ctx` with the path at the trench depth.
@@ -104,13 +93,14 @@ pub fn trench_context(base_ctx: &Context, spec: &TrenchSpec) -> Result<Context> 
     base_ctx.rebuilt(cfg, base_ctx.controllers.clone())
 }
 
-fn trench_kept(
+/// As [`trench`], also keeping the run's [`RunRecord`] when `records` says so.
+pub fn trench_with(
     base_ctx: &Context,
     law: impl Law,
     soil: &SoilParams,
     spec: &TrenchSpec,
     seed: u64,
-    keep: bool,
+    records: Records,
 ) -> Result<TrenchResult> {
     let ctx = trench_context(base_ctx, spec)?;
     let p = &ctx.cfg.path;
@@ -161,7 +151,7 @@ fn trench_kept(
         desired: Vec::new(),
         record: None,
     };
-    let mut record = keep.then(|| RunRecord {
+    let mut record = records.then(|| RunRecord {
         terrain: vec![profile_xz(&site.terrain().snapshot())],
         ..RunRecord::default()
     });

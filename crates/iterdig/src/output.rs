@@ -2,6 +2,7 @@
 //! built-in data folder, and the common `--config`/`--settings` options.
 
 use crate::error::{CliError, Result};
+use iterdig_experiments::record::Records;
 use iterdig_experiments::setup::{load_config, load_settings, Context, ControllerSettings};
 use iterdig_sim::MachineConfig;
 use serde::Serialize;
@@ -46,6 +47,17 @@ pub struct SetupArgs {
 }
 
 impl SetupArgs {
+    /// Refuses `outputs` that would overwrite one of `inputs` or of these files.
+    pub fn ensure_outputs_not_inputs(&self, outputs: &[PathBuf], inputs: &[&Path]) -> Result {
+        let mut all: Vec<Option<&Path>> = inputs.iter().copied().map(Some).collect();
+        all.extend([
+            self.config.as_deref(),
+            self.settings.as_deref(),
+            self.model_config.as_deref(),
+        ]);
+        ensure_outputs_not_inputs(outputs, &all)
+    }
+
     /// The experiment context of these files.
     pub fn context(&self) -> Result<Context> {
         let ctx = context(self.config.as_deref(), self.settings.as_deref())?;
@@ -59,6 +71,37 @@ impl SetupArgs {
                 })
             }
         }
+    }
+}
+
+/// The options every trial command (`replay`, `live`, `trench`) shares: its machine
+/// and controller files, an MCAP export and JSON output. Each command words the help
+/// of `--mcap` and `--json` for what it writes (`#[command(mut_arg(..))]`).
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct TrialArgs {
+    #[command(flatten)]
+    pub setup: SetupArgs,
+    /// Also write the runs as MCAP (ROS 2 + Foxglove, docs/formats.md).
+    #[arg(long, value_name = "FILE")]
+    pub mcap: Option<PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl TrialArgs {
+    /// Refuses, before any work, an MCAP export of the runs labelled `labels` that
+    /// would overwrite `input` or one of the setup's files.
+    pub fn ensure_outputs_not_inputs(&self, labels: &[&str], input: &Path) -> Result {
+        self.setup.ensure_outputs_not_inputs(
+            &crate::mcap_out::planned(self.mcap.as_deref(), labels),
+            &[input],
+        )
+    }
+
+    /// Whether the runs keep their records: only for `--mcap`.
+    pub fn records(&self) -> Records {
+        Records::kept_if(self.mcap.is_some())
     }
 }
 

@@ -2,7 +2,7 @@
 //! sample by sample, its exact inverse model, and a rest-to-rest reference.
 #![allow(dead_code)]
 
-use iterdig_control::{Controller, PassRecord};
+use iterdig_control::{ControlError, Controller, PassRecord};
 use iterdig_model::{InverseModel, Joint3, JointTrajectory};
 
 pub const DT: f64 = 0.01;
@@ -107,13 +107,7 @@ pub fn run_pass(
         plant.step(&(u + d[i]));
     }
     let e = r.q.iter().zip(&q_meas).map(|(a, b)| a - b).collect();
-    ctrl.end_pass(&PassRecord {
-        pass,
-        dt: r.dt,
-        q_meas: &q_meas,
-        u_sent: &u_sent,
-    })
-    .unwrap();
+    learn(ctrl, pass, r.dt, &q_meas, &u_sent).unwrap();
     e
 }
 
@@ -123,4 +117,21 @@ pub fn max_abs(e: &[Joint3]) -> f64 {
 
 pub fn rms(e: &[Joint3]) -> f64 {
     (e.iter().map(|v| v.norm_squared()).sum::<f64>() / e.len() as f64).sqrt()
+}
+
+/// The learning step of `ctrl` after pass `pass` (period `dt`), which measured
+/// `q_meas` while sending `u_sent`.
+pub fn learn(
+    ctrl: &mut dyn Controller,
+    pass: usize,
+    dt: f64,
+    q_meas: &[Joint3],
+    u_sent: &[Joint3],
+) -> Result<(), ControlError> {
+    ctrl.end_pass(&PassRecord {
+        pass,
+        dt,
+        q_meas,
+        u_sent,
+    })
 }

@@ -3,9 +3,7 @@
 
 use crate::error::{CliError, Result};
 use crate::mcap_out::{self, McapRun};
-use crate::output::{
-    ensure_dir, ensure_outputs_not_inputs, one_controller, outln, print_json, SetupArgs,
-};
+use crate::output::{ensure_dir, one_controller, outln, print_json, SetupArgs};
 use iterdig_experiments::field::{run_field, run_passes, run_record, terrain_rows, FieldSummary};
 use iterdig_experiments::free_air::{run_free_air, with_excitation};
 use iterdig_experiments::setup::load_soil;
@@ -194,16 +192,9 @@ pub fn run(a: Args) -> Result {
         .map(|f| a.out.join(f))
         .collect();
     outputs.extend(a.mcap.clone());
-    ensure_outputs_not_inputs(
-        &outputs,
-        &[
-            a.inject.as_deref(),
-            Some(Path::new(&a.soil)),
-            a.setup.config.as_deref(),
-            a.setup.settings.as_deref(),
-            a.setup.model_config.as_deref(),
-        ],
-    )?;
+    let mut inputs = vec![Path::new(&a.soil)];
+    inputs.extend(a.inject.as_deref());
+    a.setup.ensure_outputs_not_inputs(&outputs, &inputs)?;
     if a.inject.is_some() && !free_air {
         return Err(CliError::Input(format!(
             "--inject needs --soil none (got --soil {:?}): the injected disturbance stands in for the soil",

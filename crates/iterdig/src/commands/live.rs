@@ -2,15 +2,24 @@
 
 use crate::error::Result;
 use crate::mcap_out::{self, McapRun};
-use crate::output::{ensure_outputs_not_inputs, out, outln, print_json, SetupArgs};
-use iterdig_experiments::live::{live_trials, live_trials_recorded};
+use crate::output::{out, outln, print_json, TrialArgs};
+use iterdig_experiments::live::{live_trials_with, LiveSpec};
 use iterdig_experiments::setup::{load_soil, parse_controllers};
 use iterdig_experiments::NoProgress;
 use iterdig_model::rng::derive_seed;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Live-soil trials (Fig. 9): each controller digs several cuts at seeded sites.
 #[derive(clap::Args)]
+#[command(mut_arg("mcap", |a| a.help(
+    "Also write every (controller, site) run as MCAP (ROS 2 + Foxglove, docs/formats.md): \
+     <stem>-<controller>-site<c>.<ext> beside FILE (FILE itself for one controller at one site)"
+)))]
+#[command(mut_arg("json", |a| a.help(
+    "Print JSON {\"soil\",\"cuts\",\"passes\",\"seed\",\"controllers\":{\"dlc\":{\"mean_rms_m\", \
+     \"per_cut_rms_m\",\"clamped_fraction\",\"clamped_fraction_per_valve\", \
+     \"per_cut_clamped_fraction\"},..}} (RMS in m, fractions 0–1) instead of a table in cm"
+)))]
 pub struct Args {
     /// Controllers, comma-separated, from ct, ilc, dlc, vso.
     #[arg(long, default_value = "dlc,vso")]
@@ -28,45 +37,28 @@ pub struct Args {
     #[arg(long, default_value_t = 9)]
     seed: u64,
     #[command(flatten)]
-    setup: SetupArgs,
-    /// Also write every (controller, site) run as MCAP (ROS 2 + Foxglove,
-    /// docs/formats.md): <stem>-<controller>-site<c>.<ext> beside FILE (FILE itself
-    /// for one controller at one site).
-    #[arg(long, value_name = "FILE")]
-    mcap: Option<PathBuf>,
-    /// Print JSON {"soil","cuts","passes","seed","controllers":{"dlc":{"mean_rms_m",
-    /// "per_cut_rms_m","clamped_fraction","clamped_fraction_per_valve",
-    /// "per_cut_clamped_fraction"},..}} (RMS in m, fractions 0–1) instead of a table in cm.
-    #[arg(long)]
-    json: bool,
+    trial: TrialArgs,
 }
 
 /// Runs the command.
 pub fn run(a: Args) -> Result {
-    let ctx = a.setup.context()?;
+    let ctx = a.trial.setup.context()?;
     let kinds = parse_controllers(&a.controllers)?;
     let labels: Vec<String> = kinds
         .iter()
         .flat_map(|k| (1..=a.cuts).map(move |c| format!("{}-site{c}", k.name())))
         .collect();
     let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
-    ensure_outputs_not_inputs(
-        &mcap_out::planned(a.mcap.as_deref(), &labels),
-        &[
-            Some(Path::new(&a.soil)),
-            a.setup.config.as_deref(),
-            a.setup.settings.as_deref(),
-            a.setup.model_config.as_deref(),
-        ],
-    )?;
+    a.trial
+        .ensure_outputs_not_inputs(&labels, Path::new(&a.soil))?;
     let soil = load_soil(&a.soil)?;
-    let live = if a.mcap.is_some() {
-        live_trials_recorded
-    } else {
-        live_trials
+    let spec = LiveSpec {
+        cuts: a.cuts,
+        passes: a.passes,
+        seed: a.seed,
     };
-    let res = live(&ctx, &kinds, &soil, a.cuts, a.passes, a.seed, &NoProgress)?;
-    if let Some(file) = &a.mcap {
+    let res = live_trials_with(&ctx, &kinds, &soil, &spec, a.trial.records(), &NoProgress)?;
+    if let Some(file) = &a.trial.mcap {
         let runs: Vec<McapRun> = res
             .controllers
             .iter()
@@ -88,7 +80,7 @@ pub fn run(a: Args) -> Result {
             .collect();
         mcap_out::write_runs(&ctx, file, &runs)?;
     }
-    if a.json {
+    if a.trial.json {
         return print_json(&res);
     }
     outln!(

@@ -2,8 +2,8 @@
 
 use crate::error::{CliError, Result};
 use crate::mcap_out::{self, McapRun};
-use crate::output::{ensure_outputs_not_inputs, out, outln, print_json, SetupArgs};
-use iterdig_experiments::replay::{replay_all, replay_all_recorded, DEFAULT_REPEAT};
+use crate::output::{out, outln, print_json, TrialArgs};
+use iterdig_experiments::replay::{replay_all_with, DEFAULT_REPEAT};
 use iterdig_experiments::setup::parse_controllers;
 use iterdig_experiments::NoProgress;
 use iterdig_io::read_dataset;
@@ -11,6 +11,14 @@ use std::path::PathBuf;
 
 /// Replay benchmark (§IV-B): every controller gets the same recorded disturbances.
 #[derive(clap::Args)]
+#[command(mut_arg("mcap", |a| a.help(
+    "Also write each controller's run as MCAP (ROS 2 + Foxglove, docs/formats.md): \
+     FILE for one controller, <stem>-<controller>.<ext> beside it for several"
+)))]
+#[command(mut_arg("json", |a| a.help(
+    "Print JSON {\"cut\",\"recorded_passes\",\"repeated_passes\",\"controllers\":{\"dlc\": \
+     {\"rms_m\":[..],\"path_rms_m\":[..]},..}} (RMS in m) instead of a table in cm"
+)))]
 pub struct Args {
     /// Dataset file (cut_<NAME>.csv, docs/formats.md; disturbances in normalised
     /// valve command, at the machine file's path.sample_rate_hz).
@@ -24,46 +32,26 @@ pub struct Args {
     #[arg(long, default_value_t = DEFAULT_REPEAT, value_parser = crate::limits::count(0, crate::limits::MAX_REPEAT))]
     repeat: usize,
     #[command(flatten)]
-    setup: SetupArgs,
-    /// Also write each controller's run as MCAP (ROS 2 + Foxglove, docs/formats.md):
-    /// FILE for one controller, <stem>-<controller>.<ext> beside it for several.
-    #[arg(long, value_name = "FILE")]
-    mcap: Option<PathBuf>,
-    /// Print JSON {"cut","recorded_passes","repeated_passes","controllers":{"dlc":
-    /// {"rms_m":[..],"path_rms_m":[..]},..}} (RMS in m) instead of a table in cm.
-    #[arg(long)]
-    json: bool,
+    trial: TrialArgs,
 }
 
 /// Runs the command.
 pub fn run(a: Args) -> Result {
-    let ctx = a.setup.context()?;
+    let ctx = a.trial.setup.context()?;
     let kinds = parse_controllers(&a.controllers)?;
     let labels: Vec<&str> = kinds.iter().map(|k| k.name()).collect();
-    ensure_outputs_not_inputs(
-        &mcap_out::planned(a.mcap.as_deref(), &labels),
-        &[
-            Some(&a.data),
-            a.setup.config.as_deref(),
-            a.setup.settings.as_deref(),
-            a.setup.model_config.as_deref(),
-        ],
-    )?;
+    a.trial.ensure_outputs_not_inputs(&labels, &a.data)?;
     let ds = read_dataset(&a.data).map_err(CliError::input)?;
-    let replay = if a.mcap.is_some() {
-        replay_all_recorded
-    } else {
-        replay_all
-    };
-    let r = replay(
+    let r = replay_all_with(
         &ctx,
         std::slice::from_ref(&ds),
         &kinds,
         a.repeat,
+        a.trial.records(),
         &NoProgress,
     )?
     .remove(0);
-    if let Some(file) = &a.mcap {
+    if let Some(file) = &a.trial.mcap {
         let runs: Vec<McapRun> = r
             .runs
             .iter()
@@ -82,7 +70,7 @@ pub fn run(a: Args) -> Result {
             .collect();
         mcap_out::write_runs(&ctx, file, &runs)?;
     }
-    if a.json {
+    if a.trial.json {
         return print_json(&r);
     }
     outln!(

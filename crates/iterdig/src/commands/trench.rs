@@ -2,14 +2,21 @@
 
 use crate::error::{CliError, Result};
 use crate::mcap_out::{self, McapRun};
-use crate::output::{ensure_outputs_not_inputs, one_controller, outln, print_json, SetupArgs};
+use crate::output::{one_controller, outln, print_json, TrialArgs};
 use iterdig_experiments::setup::load_soil;
-use iterdig_experiments::trench::{trench, trench_context, trench_recorded, TrenchSpec};
-use std::path::{Path, PathBuf};
+use iterdig_experiments::trench::{trench_context, trench_with, TrenchSpec};
+use std::path::Path;
 
 /// Dig a trench (default 4 m long, 0.8 m deep) as a sequence of cuts, the base
 /// stepping back between cuts; report the passes per cut and the final profile error.
 #[derive(clap::Args)]
+#[command(mut_arg("mcap", |a| a.help(
+    "Also write the trench as one MCAP (ROS 2 + Foxglove, docs/formats.md): every \
+     pass of every cut end to end, the base stepping back on `/tf`"
+)))]
+#[command(mut_arg("json", |a| a.help(
+    "Print JSON (lengths and RMS in m) instead of text in cm"
+)))]
 pub struct Args {
     /// Controller: ct, ilc, dlc or vso (exactly one).
     #[arg(long, default_value = "dlc")]
@@ -31,19 +38,12 @@ pub struct Args {
     #[arg(long, default_value_t = 5)]
     seed: u64,
     #[command(flatten)]
-    setup: SetupArgs,
-    /// Also write the trench as one MCAP (ROS 2 + Foxglove, docs/formats.md): every
-    /// pass of every cut end to end, the base stepping back on `/tf`.
-    #[arg(long, value_name = "FILE")]
-    mcap: Option<PathBuf>,
-    /// Print JSON (lengths and RMS in m) instead of text in cm.
-    #[arg(long)]
-    json: bool,
+    trial: TrialArgs,
 }
 
 /// Runs the command.
 pub fn run(a: Args) -> Result {
-    let ctx = a.setup.context()?;
+    let ctx = a.trial.setup.context()?;
     let kind = one_controller(&a.controller)?;
     let (length, depth) = (a.length, a.depth);
     if !(length.is_finite() && (1.5..=8.0).contains(&length)) {
@@ -56,15 +56,8 @@ pub fn run(a: Args) -> Result {
             "--depth {depth}: expected a depth in (0, 1] m (the arm's reach below the surface)"
         )));
     }
-    ensure_outputs_not_inputs(
-        &mcap_out::planned(a.mcap.as_deref(), &["trench"]),
-        &[
-            Some(Path::new(&a.soil)),
-            a.setup.config.as_deref(),
-            a.setup.settings.as_deref(),
-            a.setup.model_config.as_deref(),
-        ],
-    )?;
+    a.trial
+        .ensure_outputs_not_inputs(&["trench"], Path::new(&a.soil))?;
     let soil = load_soil(&a.soil)?;
     let spec = TrenchSpec {
         length,
@@ -72,12 +65,8 @@ pub fn run(a: Args) -> Result {
         max_passes: a.max_passes,
         ..Default::default()
     };
-    let r = if a.mcap.is_some() {
-        trench_recorded(&ctx, kind, &soil, &spec, a.seed)?
-    } else {
-        trench(&ctx, kind, &soil, &spec, a.seed)?
-    };
-    if let (Some(file), Some(rec)) = (&a.mcap, &r.record) {
+    let r = trench_with(&ctx, kind, &soil, &spec, a.seed, a.trial.records())?;
+    if let (Some(file), Some(rec)) = (&a.trial.mcap, &r.record) {
         // The passes followed the trench's own reference: the default cut at its depth.
         let tctx = trench_context(&ctx, &spec)?;
         let cut_of_pass: Vec<String> = r
@@ -98,7 +87,7 @@ pub fn run(a: Args) -> Result {
         };
         mcap_out::write_runs(&tctx, file, std::slice::from_ref(&run))?;
     }
-    if a.json {
+    if a.trial.json {
         return print_json(&r);
     }
     outln!(
