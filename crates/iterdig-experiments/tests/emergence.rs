@@ -4,18 +4,10 @@
 //! (non-repetitive), and the first pass — in undisturbed soil — differs most from the
 //! last. Measured on the shipped datasets `data/paper/cut_*.csv`.
 
-use iterdig_io::Dataset;
-use std::path::Path;
+mod common;
+use common::paper_cuts;
 
 const JOINTS: [&str; 3] = ["boom", "stick", "bucket"];
-
-fn cuts() -> Vec<Dataset> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/paper");
-    ["A", "B", "C", "D"]
-        .iter()
-        .map(|c| iterdig_io::read_dataset(dir.join(format!("cut_{c}.csv"))).unwrap())
-        .collect()
-}
 
 fn norm(a: &[[f64; 3]], b: Option<&[[f64; 3]]>, j: usize) -> f64 {
     let s: f64 = a
@@ -35,7 +27,7 @@ fn norm(a: &[[f64; 3]], b: Option<&[[f64; 3]]>, j: usize) -> f64 {
 #[test]
 fn consecutive_passes_keep_the_sign() {
     let mut failures = Vec::new();
-    for ds in cuts() {
+    for ds in paper_cuts() {
         let m = ds.passes.len();
         for (j, name) in JOINTS.iter().enumerate() {
             let dmax = ds
@@ -88,7 +80,7 @@ fn consecutive_passes_keep_the_sign() {
 #[test]
 fn magnitudes_change_from_pass_to_pass() {
     let mut failures = Vec::new();
-    for ds in cuts() {
+    for ds in paper_cuts() {
         let m = ds.passes.len();
         for (j, name) in JOINTS.iter().enumerate() {
             let signal = (ds
@@ -128,7 +120,7 @@ fn magnitudes_change_from_pass_to_pass() {
 #[test]
 fn first_pass_differs_most_from_the_last() {
     let mut failures = Vec::new();
-    for ds in cuts() {
+    for ds in paper_cuts() {
         let m = ds.passes.len();
         let last = &ds.passes[m - 1];
         let dist: Vec<f64> = (0..m - 1)

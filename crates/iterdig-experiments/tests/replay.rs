@@ -4,24 +4,17 @@
 //! independent computation from the per-pass RMS vectors, and the results are
 //! deterministic and independent of the thread count.
 
+mod common;
+use common::paper_cuts;
+
 use iterdig_control::ControllerKind::{self, Ct, Dlc, Ilc, Vso};
 use iterdig_experiments::replay::{replay_all, CutReplay};
 use iterdig_experiments::table1::table1;
 use iterdig_experiments::{Context, NoProgress};
-use iterdig_io::Dataset;
-use std::path::Path;
 use std::sync::OnceLock;
 
 const REPEAT: usize = 4;
 const KINDS: [ControllerKind; 4] = [Ct, Ilc, Dlc, Vso];
-
-fn cuts() -> Vec<Dataset> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/paper");
-    ["A", "B", "C", "D"]
-        .iter()
-        .map(|c| iterdig_io::read_dataset(dir.join(format!("cut_{c}.csv"))).unwrap())
-        .collect()
-}
 
 fn ctx() -> &'static Context {
     static C: OnceLock<Context> = OnceLock::new();
@@ -32,7 +25,7 @@ fn ctx() -> &'static Context {
 fn reps() -> &'static Vec<CutReplay> {
     static R: OnceLock<Vec<CutReplay>> = OnceLock::new();
     R.get_or_init(|| {
-        let r = replay_all(ctx(), &cuts(), &KINDS, REPEAT, &NoProgress).expect("replay");
+        let r = replay_all(ctx(), &paper_cuts(), &KINDS, REPEAT, &NoProgress).expect("replay");
         for c in &r {
             println!(
                 "cut {} (M = {}), RMS per pass in cm:",
@@ -61,7 +54,7 @@ fn rms(c: &CutReplay, k: ControllerKind) -> &[f64] {
 
 #[test]
 fn shapes() {
-    for (c, ds) in reps().iter().zip(cuts()) {
+    for (c, ds) in reps().iter().zip(paper_cuts()) {
         assert_eq!(c.cut, ds.name);
         assert_eq!(c.recorded_passes, ds.passes.len());
         let names: Vec<&str> = c.runs.iter().map(|r| r.controller.as_str()).collect();
@@ -294,7 +287,7 @@ fn deterministic_and_independent_of_the_thread_count() {
             .unwrap();
         pool.install(|| {
             assert_eq!(rayon::current_num_threads(), threads);
-            replay_all(ctx(), &cuts(), &KINDS, REPEAT, &NoProgress).unwrap()
+            replay_all(ctx(), &paper_cuts(), &KINDS, REPEAT, &NoProgress).unwrap()
         })
     };
     let single = in_pool(1);

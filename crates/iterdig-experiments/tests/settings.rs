@@ -82,25 +82,32 @@ fn the_shipped_q_filters_pass_the_analytic_butterworth_gain() {
             assert!(worst < 1e-4, "{name} at {f} Hz: {worst:.3e}");
         }
     };
+    // One learning step from a pass that measured q_meas while sending u_sent; the
+    // learned part u_2 − F·r.
+    let ff = machine.inverse(&r);
+    let learned_part = |c: &mut dyn Controller, q_meas: &[Joint3], u_sent: &[Joint3]| {
+        let rec = PassRecord {
+            pass: 1,
+            dt,
+            q_meas,
+            u_sent,
+        };
+        c.end_pass(&rec).unwrap();
+        let learned: Vec<Joint3> = c
+            .feedforward()
+            .iter()
+            .zip(&ff)
+            .map(|(u, f)| u - f)
+            .collect();
+        learned
+    };
     let dlc_fc = shipped.dlc.q_filter_hz.expect("the DLC ships a Q-filter");
     check("dlc", dlc_fc, &|delta| {
         let mut c = DlcController::new(&r, Arc::new(machine.clone()), &fb, &shipped.dlc).unwrap();
         let zeros = vec![Joint3::zeros(); n];
         let minus_fy = estimate_disturbance(&machine, dt, &r.q, &zeros, &shipped.dlc.diff());
         let u_sent: Vec<Joint3> = delta.iter().zip(&minus_fy).map(|(d, m)| d - m).collect();
-        c.end_pass(&PassRecord {
-            pass: 1,
-            dt,
-            q_meas: &r.q,
-            u_sent: &u_sent,
-        })
-        .unwrap();
-        let ff = machine.inverse(&r);
-        c.feedforward()
-            .iter()
-            .zip(&ff)
-            .map(|(u, f)| u - f)
-            .collect()
+        learned_part(&mut c, &r.q, &u_sent)
     });
     let ilc_fc = shipped.ilc.q_filter_hz.expect("the ILC ships a Q-filter");
     let ilc = IlcSettings {
@@ -111,18 +118,6 @@ fn the_shipped_q_filters_pass_the_analytic_butterworth_gain() {
     check("ilc", ilc_fc, &|e| {
         let mut c = IlcController::new(&r, &machine, &fb, &ilc).unwrap();
         let q_meas: Vec<Joint3> = r.q.iter().zip(e).map(|(q, e)| q - e).collect();
-        c.end_pass(&PassRecord {
-            pass: 1,
-            dt,
-            q_meas: &q_meas,
-            u_sent: &r.q,
-        })
-        .unwrap();
-        let ff = machine.inverse(&r);
-        c.feedforward()
-            .iter()
-            .zip(&ff)
-            .map(|(u, f)| u - f)
-            .collect()
+        learned_part(&mut c, &q_meas, &r.q)
     });
 }

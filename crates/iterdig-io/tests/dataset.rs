@@ -2,7 +2,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{file, hidden_files, scratch};
+use common::{assert_each_rejected, assert_rejected_by, file, hidden_files, scratch};
 use iterdig_io::{
     read_dataset, read_dataset_dir, write_dataset, write_dataset_dir, Dataset, IoError,
     DATASET_HEADER,
@@ -33,15 +33,7 @@ fn bits(ds: &Dataset) -> Vec<u64> {
 
 /// Asserts a format error at `line` of `path` whose reason contains `needle`.
 fn assert_rejects(path: &Path, line: u64, needle: &str) {
-    let err = read_dataset(path).expect_err("must be rejected");
-    let shown = err.to_string();
-    assert_eq!(err.path(), path, "{shown}");
-    assert_eq!(err.line(), Some(line), "{shown}");
-    assert!(
-        shown.starts_with(&format!("{}: line {line}: ", path.display())),
-        "{shown}"
-    );
-    assert!(shown.contains(needle), "`{shown}` lacks `{needle}`");
+    assert_rejected_by(|p| read_dataset(p), path, line, needle);
 }
 
 const H: &str = "pass,time_s,boom,stick,bucket\n";
@@ -128,97 +120,134 @@ fn rejects_missing_header() {
 #[test]
 fn rejects_wrong_header() {
     let dir = scratch("ds-bad-header");
-    assert_rejects(
-        &file(&dir, "w.csv", "pass,time_s,stick,boom,bucket\n1,0,0,0,0\n"),
-        1,
-        "header `pass,time_s,stick,boom,bucket` but expected exactly",
-    );
-    assert_rejects(
-        &file(&dir, "w2.csv", "pass,time_s,boom,stick\n1,0,0,0\n"),
-        1,
-        "but expected exactly",
-    );
-    assert_rejects(
-        &file(
-            &dir,
-            "w3.csv",
-            "pass,time_s,boom,stick,bucket,extra\n1,0,0,0,0,0\n",
-        ),
-        1,
-        "but expected exactly",
+    assert_each_rejected(
+        assert_rejects,
+        &dir,
+        &[
+            (
+                "w.csv",
+                "pass,time_s,stick,boom,bucket\n1,0,0,0,0\n",
+                1,
+                "header `pass,time_s,stick,boom,bucket` but expected exactly",
+            ),
+            (
+                "w2.csv",
+                "pass,time_s,boom,stick\n1,0,0,0\n",
+                1,
+                "but expected exactly",
+            ),
+            (
+                "w3.csv",
+                "pass,time_s,boom,stick,bucket,extra\n1,0,0,0,0,0\n",
+                1,
+                "but expected exactly",
+            ),
+        ],
     );
 }
 
 #[test]
 fn rejects_ragged_rows() {
     let dir = scratch("ds-ragged");
-    let p = file(&dir, "r.csv", &format!("{H}1,0,1,2,3\n1,0.01,1,2\n"));
-    assert_rejects(
-        &p,
-        3,
-        "expected 5 fields (header `pass,time_s,boom,stick,bucket`), found 4",
+    assert_each_rejected(
+        assert_rejects,
+        &dir,
+        &[
+            (
+                "r.csv",
+                &format!("{H}1,0,1,2,3\n1,0.01,1,2\n"),
+                3,
+                "expected 5 fields (header `pass,time_s,boom,stick,bucket`), found 4",
+            ),
+            ("r2.csv", &format!("{H}1,0,1,2,3,4\n"), 2, "found 6"),
+        ],
     );
-    let p = file(&dir, "r2.csv", &format!("{H}1,0,1,2,3,4\n"));
-    assert_rejects(&p, 2, "found 6");
 }
 
 #[test]
 fn rejects_unparsable_numbers() {
     let dir = scratch("ds-parse");
-    assert_rejects(
-        &file(&dir, "a.csv", &format!("{H}1,0,1,abc,3\n")),
-        2,
-        "stick = `abc` is not a number",
-    );
-    assert_rejects(
-        &file(&dir, "b.csv", &format!("{H}1,0,1,2,3\n1,,1,2,3\n")),
-        3,
-        "time_s = `` is not a number",
-    );
-    assert_rejects(
-        &file(&dir, "c.csv", &format!("{H}1.5,0,1,2,3\n")),
-        2,
-        "pass = `1.5` is not a non-negative integer",
-    );
-    assert_rejects(
-        &file(&dir, "d.csv", &format!("{H}-1,0,1,2,3\n")),
-        2,
-        "pass = `-1` is not a non-negative integer",
+    assert_each_rejected(
+        assert_rejects,
+        &dir,
+        &[
+            (
+                "a.csv",
+                &format!("{H}1,0,1,abc,3\n"),
+                2,
+                "stick = `abc` is not a number",
+            ),
+            (
+                "b.csv",
+                &format!("{H}1,0,1,2,3\n1,,1,2,3\n"),
+                3,
+                "time_s = `` is not a number",
+            ),
+            (
+                "c.csv",
+                &format!("{H}1.5,0,1,2,3\n"),
+                2,
+                "pass = `1.5` is not a non-negative integer",
+            ),
+            (
+                "d.csv",
+                &format!("{H}-1,0,1,2,3\n"),
+                2,
+                "pass = `-1` is not a non-negative integer",
+            ),
+        ],
     );
 }
 
 #[test]
 fn rejects_non_finite_values() {
     let dir = scratch("ds-nonfinite");
-    assert_rejects(
-        &file(&dir, "n.csv", &format!("{H}1,0,1,2,NaN\n")),
-        2,
-        "bucket = NaN is not finite",
-    );
-    assert_rejects(
-        &file(&dir, "i.csv", &format!("{H}1,0,1,2,3\n1,0.01,-inf,2,3\n")),
-        3,
-        "boom = -inf is not finite",
-    );
-    assert_rejects(
-        &file(&dir, "t.csv", &format!("{H}1,inf,1,2,3\n")),
-        2,
-        "time_s = inf is not finite",
+    assert_each_rejected(
+        assert_rejects,
+        &dir,
+        &[
+            (
+                "n.csv",
+                &format!("{H}1,0,1,2,NaN\n"),
+                2,
+                "bucket = NaN is not finite",
+            ),
+            (
+                "i.csv",
+                &format!("{H}1,0,1,2,3\n1,0.01,-inf,2,3\n"),
+                3,
+                "boom = -inf is not finite",
+            ),
+            (
+                "t.csv",
+                &format!("{H}1,inf,1,2,3\n"),
+                2,
+                "time_s = inf is not finite",
+            ),
+        ],
     );
 }
 
 #[test]
 fn rejects_pass_not_starting_at_one() {
     let dir = scratch("ds-pass-start");
-    assert_rejects(
-        &file(&dir, "z.csv", &format!("{H}0,0,1,2,3\n")),
-        2,
-        "pass = 0 but the first pass must be 1",
-    );
-    assert_rejects(
-        &file(&dir, "t.csv", &format!("{H}2,0,1,2,3\n")),
-        2,
-        "pass = 2 but the first pass must be 1",
+    assert_each_rejected(
+        assert_rejects,
+        &dir,
+        &[
+            (
+                "z.csv",
+                &format!("{H}0,0,1,2,3\n"),
+                2,
+                "pass = 0 but the first pass must be 1",
+            ),
+            (
+                "t.csv",
+                &format!("{H}2,0,1,2,3\n"),
+                2,
+                "pass = 2 but the first pass must be 1",
+            ),
+        ],
     );
 }
 
@@ -255,20 +284,23 @@ fn rejects_pass_going_backwards() {
 #[test]
 fn rejects_pass_not_starting_at_time_zero() {
     let dir = scratch("ds-t0");
-    assert_rejects(
-        &file(&dir, "a.csv", &format!("{H}1,0.01,1,2,3\n")),
-        2,
-        "time_s = 0.01 but a pass must start at time 0 (pass 1)",
-    );
-    let p = file(
+    assert_each_rejected(
+        assert_rejects,
         &dir,
-        "b.csv",
-        &format!("{H}1,0,1,2,3\n1,0.01,1,2,3\n2,0.02,1,2,3\n"),
-    );
-    assert_rejects(
-        &p,
-        4,
-        "time_s = 0.02 but a pass must start at time 0 (pass 2)",
+        &[
+            (
+                "a.csv",
+                &format!("{H}1,0.01,1,2,3\n"),
+                2,
+                "time_s = 0.01 but a pass must start at time 0 (pass 1)",
+            ),
+            (
+                "b.csv",
+                &format!("{H}1,0,1,2,3\n1,0.01,1,2,3\n2,0.02,1,2,3\n"),
+                4,
+                "time_s = 0.02 but a pass must start at time 0 (pass 2)",
+            ),
+        ],
     );
 }
 
@@ -312,21 +344,13 @@ fn rejects_non_uniform_sampling_with_expected_value() {
 #[test]
 fn rejects_out_of_order_time() {
     let dir = scratch("ds-order");
-    let p = file(
+    assert_each_rejected(
+        assert_rejects,
         &dir,
-        "o.csv",
-        &format!("{H}1,0,0,0,0\n1,0.01,0,0,0\n1,0.02,0,0,0\n1,0.01,0,0,0\n"),
-    );
-    assert_rejects(
-        &p,
-        5,
-        "time_s = 0.01 is not after the previous time 0.02 (out of order; expected 0.03, pass 1)",
-    );
-    let p = file(&dir, "d.csv", &format!("{H}1,0,0,0,0\n1,0,0,0,0\n"));
-    assert_rejects(
-        &p,
-        3,
-        "time_s = 0 is not after the previous time 0 (out of order; expected 0.01, pass 1)",
+        &[
+            ("o.csv", &format!("{H}1,0,0,0,0\n1,0.01,0,0,0\n1,0.02,0,0,0\n1,0.01,0,0,0\n"), 5, "time_s = 0.01 is not after the previous time 0.02 (out of order; expected 0.03, pass 1)"),
+            ("d.csv", &format!("{H}1,0,0,0,0\n1,0,0,0,0\n"), 3, "time_s = 0 is not after the previous time 0 (out of order; expected 0.01, pass 1)"),
+        ],
     );
 }
 

@@ -2,7 +2,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{file, hidden_files, scratch};
+use common::{assert_each_rejected, assert_rejected_by, file, hidden_files, scratch};
 use iterdig_io::{
     read_field_log, read_terrain, write_field_log, write_terrain, FieldLog, IoError, PassLog,
     TerrainRow, FIELD_LOG_COLUMNS,
@@ -29,15 +29,7 @@ fn pass(n: usize, offset: f64, qd: bool, tip: bool, soil: bool) -> PassLog {
 }
 
 fn assert_rejects(path: &Path, line: u64, needle: &str) {
-    let err = read_field_log(path).expect_err("must be rejected");
-    let shown = err.to_string();
-    assert_eq!(err.path(), path, "{shown}");
-    assert_eq!(err.line(), Some(line), "{shown}");
-    assert!(
-        shown.starts_with(&format!("{}: line {line}: ", path.display())),
-        "{shown}"
-    );
-    assert!(shown.contains(needle), "`{shown}` lacks `{needle}`");
+    assert_rejected_by(|p| read_field_log(p), path, line, needle);
 }
 
 const REQ: &str = "pass,time_s,q_boom,q_stick,q_bucket,u_boom,u_stick,u_bucket\n";
@@ -116,115 +108,89 @@ fn any_column_order_and_unknown_columns_are_accepted() {
 #[test]
 fn rejects_missing_required_column() {
     let dir = scratch("log-missing");
-    let p = file(
+    assert_each_rejected(
+        assert_rejects,
         &dir,
-        "m.csv",
-        "pass,time_s,q_boom,q_stick,q_bucket,u_boom,u_bucket\n1,0,0,0,0,0,0\n",
-    );
-    assert_rejects(&p, 1, "missing required column(s) `u_stick` (required, any order: `pass,time_s,q_boom,q_stick,q_bucket,u_boom,u_stick,u_bucket`)");
-    assert_rejects(
-        &file(&dir, "e.csv", ""),
-        1,
-        "empty file: expected the header `pass,time_s,q_boom",
-    );
-    assert_rejects(
-        &file(&dir, "h.csv", REQ),
-        2,
-        "no data rows after the header",
+        &[
+            ("m.csv", "pass,time_s,q_boom,q_stick,q_bucket,u_boom,u_bucket\n1,0,0,0,0,0,0\n", 1, "missing required column(s) `u_stick` (required, any order: `pass,time_s,q_boom,q_stick,q_bucket,u_boom,u_stick,u_bucket`)"),
+            ("e.csv", "", 1, "empty file: expected the header `pass,time_s,q_boom"),
+            ("h.csv", REQ, 2, "no data rows after the header"),
+        ],
     );
 }
 
 #[test]
 fn rejects_incomplete_optional_group_and_duplicates() {
     let dir = scratch("log-groups");
-    let p = file(&dir, "g.csv", "pass,time_s,q_boom,q_stick,q_bucket,u_boom,u_stick,u_bucket,qd_boom,qd_bucket\n1,0,0,0,0,0,0,0,0,0\n");
-    assert_rejects(&p, 1, "incomplete optional columns: `qd_boom`, `qd_bucket` present but `qd_stick` missing (give all of `qd_boom,qd_stick,qd_bucket` or none)");
-    let p = file(
+    assert_each_rejected(
+        assert_rejects,
         &dir,
-        "d.csv",
-        "pass,time_s,q_boom,q_stick,q_bucket,u_boom,u_stick,u_bucket,q_boom\n1,0,0,0,0,0,0,0,0\n",
+        &[
+            ("g.csv", "pass,time_s,q_boom,q_stick,q_bucket,u_boom,u_stick,u_bucket,qd_boom,qd_bucket\n1,0,0,0,0,0,0,0,0,0\n", 1, "incomplete optional columns: `qd_boom`, `qd_bucket` present but `qd_stick` missing (give all of `qd_boom,qd_stick,qd_bucket` or none)"),
+            ("d.csv", "pass,time_s,q_boom,q_stick,q_bucket,u_boom,u_stick,u_bucket,q_boom\n1,0,0,0,0,0,0,0,0\n", 1, "column `q_boom` appears twice (columns 3 and 9)"),
+        ],
     );
-    assert_rejects(&p, 1, "column `q_boom` appears twice (columns 3 and 9)");
 }
 
 #[test]
 fn rejects_bad_rows_with_line_numbers() {
     let dir = scratch("log-rows");
-    assert_rejects(
-        &file(
-            &dir,
-            "r.csv",
-            &format!("{REQ}1,0,0,0,0,0,0,0\n1,0.01,0,0,0,0,0\n"),
-        ),
-        3,
-        "expected 8 fields",
+    assert_each_rejected(
+        assert_rejects,
+        &dir,
+        &[
+            ("r.csv", &format!("{REQ}1,0,0,0,0,0,0,0\n1,0.01,0,0,0,0,0\n"), 3, "expected 8 fields"),
+            ("n.csv", &format!("{REQ}1,0,0,zero,0,0,0,0\n"), 2, "q_stick = `zero` is not a number"),
+            ("f.csv", &format!("{REQ}1,0,0,0,0,0,0,inf\n"), 2, "u_bucket = inf is not finite"),
+            ("qd.csv", "pass,time_s,q_boom,q_stick,q_bucket,qd_boom,qd_stick,qd_bucket,u_boom,u_stick,u_bucket\n1,0,0,0,0,0,NaN,0,0,0,0\n", 2, "qd_stick = NaN is not finite"),
+        ],
     );
-    assert_rejects(
-        &file(&dir, "n.csv", &format!("{REQ}1,0,0,zero,0,0,0,0\n")),
-        2,
-        "q_stick = `zero` is not a number",
-    );
-    assert_rejects(
-        &file(&dir, "f.csv", &format!("{REQ}1,0,0,0,0,0,0,inf\n")),
-        2,
-        "u_bucket = inf is not finite",
-    );
-    let p = file(&dir, "qd.csv", "pass,time_s,q_boom,q_stick,q_bucket,qd_boom,qd_stick,qd_bucket,u_boom,u_stick,u_bucket\n1,0,0,0,0,0,NaN,0,0,0,0\n");
-    assert_rejects(&p, 2, "qd_stick = NaN is not finite");
 }
 
 #[test]
 fn applies_the_dataset_pass_and_time_rules() {
     let dir = scratch("log-clock");
-    assert_rejects(
-        &file(&dir, "a.csv", &format!("{REQ}2,0,0,0,0,0,0,0\n")),
-        2,
-        "pass = 2 but the first pass must be 1",
-    );
-    assert_rejects(
-        &file(
-            &dir,
-            "b.csv",
-            &format!("{REQ}1,0,0,0,0,0,0,0\n3,0,0,0,0,0,0,0\n"),
-        ),
-        3,
-        "passes must be consecutive (pass 2 is missing)",
-    );
-    assert_rejects(
-        &file(
-            &dir,
-            "c.csv",
-            &format!("{REQ}1,0,0,0,0,0,0,0\n2,0,0,0,0,0,0,0\n1,0.01,0,0,0,0,0,0\n"),
-        ),
-        4,
-        "must not go backwards",
-    );
-    assert_rejects(
-        &file(
-            &dir,
-            "d.csv",
-            &format!("{REQ}1,0,0,0,0,0,0,0\n2,0.5,0,0,0,0,0,0\n"),
-        ),
-        3,
-        "time_s = 0.5 but a pass must start at time 0 (pass 2)",
-    );
-    assert_rejects(
-        &file(
-            &dir,
-            "e.csv",
-            &format!("{REQ}1,0,0,0,0,0,0,0\n1,0.015,0,0,0,0,0,0\n"),
-        ),
-        3,
-        "time_s = 0.015 but expected 0.01 (100 Hz sampling, pass 1)",
-    );
-    assert_rejects(
-        &file(
-            &dir,
-            "f.csv",
-            &format!("{REQ}1,0,0,0,0,0,0,0\n1,-0.01,0,0,0,0,0,0\n"),
-        ),
-        3,
-        "is not after the previous time 0 (out of order; expected 0.01, pass 1)",
+    assert_each_rejected(
+        assert_rejects,
+        &dir,
+        &[
+            (
+                "a.csv",
+                &format!("{REQ}2,0,0,0,0,0,0,0\n"),
+                2,
+                "pass = 2 but the first pass must be 1",
+            ),
+            (
+                "b.csv",
+                &format!("{REQ}1,0,0,0,0,0,0,0\n3,0,0,0,0,0,0,0\n"),
+                3,
+                "passes must be consecutive (pass 2 is missing)",
+            ),
+            (
+                "c.csv",
+                &format!("{REQ}1,0,0,0,0,0,0,0\n2,0,0,0,0,0,0,0\n1,0.01,0,0,0,0,0,0\n"),
+                4,
+                "must not go backwards",
+            ),
+            (
+                "d.csv",
+                &format!("{REQ}1,0,0,0,0,0,0,0\n2,0.5,0,0,0,0,0,0\n"),
+                3,
+                "time_s = 0.5 but a pass must start at time 0 (pass 2)",
+            ),
+            (
+                "e.csv",
+                &format!("{REQ}1,0,0,0,0,0,0,0\n1,0.015,0,0,0,0,0,0\n"),
+                3,
+                "time_s = 0.015 but expected 0.01 (100 Hz sampling, pass 1)",
+            ),
+            (
+                "f.csv",
+                &format!("{REQ}1,0,0,0,0,0,0,0\n1,-0.01,0,0,0,0,0,0\n"),
+                3,
+                "is not after the previous time 0 (out of order; expected 0.01, pass 1)",
+            ),
+        ],
     );
 }
 

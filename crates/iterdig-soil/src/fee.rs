@@ -483,15 +483,9 @@ pub struct SoilInspect {
     pub rake: f64,
     pub velocity: f64,
     pub surcharge: f64,
-    pub beta: f64,
-    pub n_gamma: f64,
-    pub n_c: f64,
-    pub n_a: f64,
-    pub n_q: f64,
-    pub n_i: f64,
-    pub force: f64,
-    pub horizontal: f64,
-    pub vertical: f64,
+    /// What [`fee`] gives for them (its fields stand at the top level of the JSON).
+    #[serde(flatten)]
+    pub result: FeeResult,
 }
 
 impl SoilInspect {
@@ -503,22 +497,13 @@ impl SoilInspect {
         velocity: f64,
         surcharge: f64,
     ) -> Result<Self, FeeError> {
-        let r = fee(soil, depth, rake, velocity, surcharge)?;
         Ok(SoilInspect {
             soil: *soil,
             depth,
             rake,
             velocity,
             surcharge,
-            beta: r.beta,
-            n_gamma: r.n_gamma,
-            n_c: r.n_c,
-            n_a: r.n_a,
-            n_q: r.n_q,
-            n_i: r.n_i,
-            force: r.force,
-            horizontal: r.horizontal,
-            vertical: r.vertical,
+            result: fee(soil, depth, rake, velocity, surcharge)?,
         })
     }
 }

@@ -204,6 +204,19 @@ struct Checker<'a> {
 }
 
 impl Checker<'_> {
+    /// [`Checker::check`] of `lo ≤ v ≤ hi`, the message saying so with `unit`.
+    fn within(
+        &self,
+        table: &str,
+        key: &str,
+        v: f64,
+        (lo, hi): (f64, f64),
+        unit: &str,
+    ) -> Result<(), SoilError> {
+        let expected = format!("{lo} ≤ {key} ≤ {hi}{unit}");
+        self.check(table, key, v, (lo..=hi).contains(&v), &expected)
+    }
+
     fn check(
         &self,
         table: &str,
@@ -337,33 +350,21 @@ pub fn parse_soil(text: &str, file: &str) -> Result<SoilParams, SoilError> {
     let undisturbed = ck.strength("undisturbed", &raw.undisturbed)?;
     let loose = ck.strength("loose", &raw.loose)?;
     let c = &raw.compaction;
-    ck.check(
-        "compaction",
-        "rate",
-        c.rate,
-        (0.0..=1.0).contains(&c.rate),
-        "0 ≤ rate ≤ 1",
-    )?;
-    ck.check(
-        "compaction",
-        "layer",
-        c.layer,
-        (0.0..=0.5).contains(&c.layer),
-        "0 ≤ layer ≤ 0.5 m",
-    )?;
-    ck.check(
+    ck.within("compaction", "rate", c.rate, (0.0, 1.0), "")?;
+    ck.within("compaction", "layer", c.layer, (0.0, 0.5), " m")?;
+    ck.within(
         "compaction",
         "cohesion_gain",
         c.cohesion_gain,
-        (0.0..=200e3).contains(&c.cohesion_gain),
-        "0 ≤ cohesion_gain ≤ 200000 Pa",
+        (0.0, 200e3),
+        " Pa",
     )?;
-    ck.check(
+    ck.within(
         "compaction",
         "adhesion_gain",
         c.adhesion_gain,
-        (0.0..=200e3).contains(&c.adhesion_gain),
-        "0 ≤ adhesion_gain ≤ 200000 Pa",
+        (0.0, 200e3),
+        " Pa",
     )?;
     let phi_max = 60.0 - raw.undisturbed.phi_deg;
     ck.check(
@@ -382,27 +383,15 @@ pub fn parse_soil(text: &str, file: &str) -> Result<SoilParams, SoilError> {
         &format!("0 ≤ density_gain < 3000 − undisturbed.density = {rho_max} kg/m³"),
     )?;
     let f = &raw.inclusions;
-    ck.check(
-        "inclusions",
-        "rate",
-        f.rate,
-        (0.0..=1000.0).contains(&f.rate),
-        "0 ≤ rate ≤ 1000 per m²",
-    )?;
-    ck.check(
+    ck.within("inclusions", "rate", f.rate, (0.0, 1000.0), " per m²")?;
+    ck.within(
         "inclusions",
         "depth_gain",
         f.depth_gain,
-        (0.0..=100.0).contains(&f.depth_gain),
-        "0 ≤ depth_gain ≤ 100 per m",
+        (0.0, 100.0),
+        " per m",
     )?;
-    ck.check(
-        "inclusions",
-        "max_depth",
-        f.max_depth,
-        (0.0..=10.0).contains(&f.max_depth),
-        "0 ≤ max_depth ≤ 10 m",
-    )?;
+    ck.within("inclusions", "max_depth", f.max_depth, (0.0, 10.0), " m")?;
     let rock = ck.kind("inclusions.rock", &f.rock, (0.0, 10e6))?;
     let brick = ck.kind("inclusions.brick", &f.brick, (0.0, 10e6))?;
     let root = ck.kind("inclusions.root", &f.root, (0.0, 100e6))?;

@@ -15,6 +15,28 @@ fn sim_with(soil: SoilParams) -> SoilSim {
     SoilSim::new(soil, &TerrainConfig::default(), BucketParams::default(), 7).unwrap()
 }
 
+/// The soil `preset` without random inclusions but one intact inclusion of `kind` at
+/// x = 1.5 m, 0.1 m below the surface (radius m, strength N, mass kg).
+fn with_inclusion(
+    preset: &str,
+    kind: InclusionType,
+    radius: f64,
+    strength: f64,
+    mass: f64,
+) -> SoilSim {
+    let mut s = sim_with(soil_no_inclusions(preset));
+    s.set_inclusions(vec![Inclusion {
+        kind,
+        x: 1.5,
+        z: Z0 - 0.1,
+        radius,
+        strength,
+        mass,
+        status: InclusionStatus::Intact,
+    }]);
+    s
+}
+
 fn tool(x: f64, z: f64, vx: f64, vz: f64) -> ToolState {
     ToolState {
         tip: [x, z],
@@ -373,17 +395,7 @@ fn stiffness_bounded_along_a_pass() {
 
 #[test]
 fn rock_resists_then_is_captured() {
-    let mut s = sim_with(soil_no_inclusions("sandy-clay-loam"));
-    let rock = Inclusion {
-        kind: InclusionType::Rock,
-        x: 1.5,
-        z: Z0 - 0.1,
-        radius: 0.05,
-        strength: 2000.0,
-        mass: 3.0,
-        status: InclusionStatus::Intact,
-    };
-    s.set_inclusions(vec![rock]);
+    let mut s = with_inclusion("sandy-clay-loam", InclusionType::Rock, 0.05, 2000.0, 3.0);
     let ze = Z0 - 0.1;
     drag_line(&mut s, [1.8, ze], [1.56, ze]);
     let before = s.force(&tool(1.56, ze, -0.3, 0.0));
@@ -402,17 +414,7 @@ fn rock_resists_then_is_captured() {
 
 #[test]
 fn root_stretches_then_snaps() {
-    let mut s = sim_with(soil_no_inclusions("clay-bricks-roots"));
-    let root = Inclusion {
-        kind: InclusionType::Root,
-        x: 1.5,
-        z: Z0 - 0.1,
-        radius: 0.005,
-        strength: 1000.0,
-        mass: 0.0,
-        status: InclusionStatus::Intact,
-    };
-    s.set_inclusions(vec![root]);
+    let mut s = with_inclusion("clay-bricks-roots", InclusionType::Root, 0.005, 1000.0, 0.0);
     let ze = Z0 - 0.1;
     drag_line(&mut s, [1.6, ze], [1.5, ze]);
     let InclusionStatus::Hooked(x0) = s.inclusions()[0].status else {
@@ -537,17 +539,7 @@ fn passed_inside_band(s: &SoilSim, x: f64, z: f64) -> (bool, f64) {
 #[test]
 #[ignore = "force() drops an intact rock passed inside its band in one step: 2000 N → 0 N across 2e-7 m at x = rock.x − reach"]
 fn an_intact_rock_passed_inside_its_band_drops_out_in_one_step() {
-    let mut s = sim_with(soil_no_inclusions("sandy-clay-loam"));
-    let rock = Inclusion {
-        kind: InclusionType::Rock,
-        x: 1.5,
-        z: Z0 - 0.1,
-        radius: 0.05,
-        strength: 2000.0,
-        mass: 3.0,
-        status: InclusionStatus::Intact,
-    };
-    s.set_inclusions(vec![rock]);
+    let s = with_inclusion("sandy-clay-loam", InclusionType::Rock, 0.05, 2000.0, 3.0);
     let (_, reach) = passed_inside_band(&s, 0.0, 0.0);
     let at = |x: f64| s.force(&tool(x, Z0 - 0.1, 0.3, 0.0)).inclusion_fx;
     let (inside, outside) = (at(1.5 - reach + 1e-7), at(1.5 - reach - 1e-7));

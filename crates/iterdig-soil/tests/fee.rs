@@ -1,10 +1,16 @@
 use approx::assert_relative_eq;
-use iterdig_soil::fee::{beta_range, fee_force_fast, FeeError};
+use iterdig_soil::fee::{beta_range, fee_force_fast, FeeError, FeeResult};
 use iterdig_soil::{fee, n_factors, SoilStrength};
 use proptest::prelude::*;
 
 fn deg(x: f64) -> f64 {
     x.to_radians()
+}
+
+/// The FEE optimum for a blade at α = `alpha_deg` degrees (depth m, speed m/s,
+/// surcharge Pa), for an admissible case.
+fn fee_at(s: &SoilStrength, d: f64, alpha_deg: f64, v: f64, q: f64) -> FeeResult {
+    fee(s, d, deg(alpha_deg), v, q).unwrap()
 }
 
 fn soil(rho: f64, c: f64, ca: f64, phi: f64, delta: f64) -> SoilStrength {
@@ -38,14 +44,13 @@ fn n_factors_hand_computed() {
     // 1700·9.81·0.04·N_γ + 10000·0.2·N_c + 3000·0.2·N_a + 2000·0.2·N_q + 1700·0.25·0.2·N_i
     // = 8309.65 N/m. The optimum of `fee()` is no larger than that value.
     let d = 0.2;
-    let r = fee(
+    let r = fee_at(
         &soil(1700.0, 10000.0, 3000.0, 30.0, 20.0),
         d,
-        deg(60.0),
+        60.0,
         0.5,
         2000.0,
-    )
-    .unwrap();
+    );
     assert!(r.force <= 8309.66);
 }
 
@@ -58,14 +63,13 @@ fn n_factors_hand_computed() {
 /// 1000.620 + 6928.203 + 1200.000 = 9128.823 N/m.
 #[test]
 fn rankine_passive_on_a_smooth_vertical_wall() {
-    let r = fee(
+    let r = fee_at(
         &soil(1700.0, 10000.0, 0.0, 30.0, 0.0),
         0.2,
-        deg(90.0),
+        90.0,
         0.0,
         2000.0,
-    )
-    .unwrap();
+    );
     assert_relative_eq!(r.force, 9128.823, epsilon = 1e-3);
     assert_relative_eq!(r.beta, deg(30.0), epsilon = 1e-6);
     assert_relative_eq!(r.n_gamma, 1.5, epsilon = 1e-9);
@@ -82,24 +86,16 @@ fn rankine_passive_on_a_smooth_vertical_wall() {
 ///   F* = 3765.261 N/m at β = 0.61977 rad
 #[test]
 fn optimum_matches_brute_force() {
-    let r = fee(
-        &soil(1500.0, 0.0, 0.0, 30.0, 19.0),
-        0.2,
-        deg(60.0),
-        0.0,
-        0.0,
-    )
-    .unwrap();
+    let r = fee_at(&soil(1500.0, 0.0, 0.0, 30.0, 19.0), 0.2, 60.0, 0.0, 0.0);
     assert_relative_eq!(r.force, 897.173, epsilon = 0.01);
     assert_relative_eq!(r.beta, 0.52469, epsilon = 2e-4);
-    let r = fee(
+    let r = fee_at(
         &soil(1750.0, 8000.0, 2500.0, 32.0, 21.0),
         0.15,
-        deg(45.0),
+        45.0,
         0.3,
         1000.0,
-    )
-    .unwrap();
+    );
     assert_relative_eq!(r.force, 3765.261, epsilon = 0.01);
     assert_relative_eq!(r.beta, 0.61977, epsilon = 2e-4);
     assert_relative_eq!(r.horizontal, r.force * deg(66.0).sin(), epsilon = 1e-9);
@@ -139,9 +135,9 @@ fn beta_is_a_minimum_and_den_positive() {
 #[test]
 fn weight_term_scales_with_depth_squared() {
     let s = soil(1600.0, 0.0, 0.0, 30.0, 20.0);
-    let f1 = fee(&s, 0.1, deg(60.0), 0.0, 0.0).unwrap().force;
-    let f2 = fee(&s, 0.2, deg(60.0), 0.0, 0.0).unwrap().force;
-    let f3 = fee(&s, 0.3, deg(60.0), 0.0, 0.0).unwrap().force;
+    let f1 = fee_at(&s, 0.1, 60.0, 0.0, 0.0).force;
+    let f2 = fee_at(&s, 0.2, 60.0, 0.0, 0.0).force;
+    let f3 = fee_at(&s, 0.3, 60.0, 0.0, 0.0).force;
     assert_relative_eq!(f2 / f1, 4.0, max_relative = 1e-6);
     assert_relative_eq!(f3 / f1, 9.0, max_relative = 1e-6);
 }
@@ -150,15 +146,7 @@ fn weight_term_scales_with_depth_squared() {
 fn force_grows_with_cohesion() {
     let mut last = 0.0;
     for c in [0.0, 2000.0, 5000.0, 10000.0, 20000.0] {
-        let f = fee(
-            &soil(1700.0, c, c / 3.0, 30.0, 20.0),
-            0.15,
-            deg(60.0),
-            0.2,
-            0.0,
-        )
-        .unwrap()
-        .force;
+        let f = fee_at(&soil(1700.0, c, c / 3.0, 30.0, 20.0), 0.15, 60.0, 0.2, 0.0).force;
         assert!(f > last, "c={c}: {f} <= {last}");
         last = f;
     }
@@ -167,8 +155,8 @@ fn force_grows_with_cohesion() {
 #[test]
 fn vertical_sign_flips_past_90_degrees() {
     let s = soil(1700.0, 5000.0, 1000.0, 30.0, 20.0);
-    assert!(fee(&s, 0.2, deg(60.0), 0.0, 0.0).unwrap().vertical > 0.0); // α+δ = 80°: pulls down
-    assert!(fee(&s, 0.2, deg(100.0), 0.0, 0.0).unwrap().vertical < 0.0); // α+δ = 120°: pushes up
+    assert!(fee_at(&s, 0.2, 60.0, 0.0, 0.0).vertical > 0.0); // α+δ = 80°: pulls down
+    assert!(fee_at(&s, 0.2, 100.0, 0.0, 0.0).vertical < 0.0); // α+δ = 120°: pushes up
 }
 
 /// Independent oracle: F(β) from the textbook N-factors ([`n_factors`], tangents in

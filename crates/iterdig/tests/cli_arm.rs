@@ -3,7 +3,7 @@
 //! value and expected range), IK errors, and the JSON outputs.
 
 mod common;
-use common::iterdig;
+use common::{argv, iterdig};
 
 use serde_json::Value;
 use std::path::PathBuf;
@@ -176,9 +176,7 @@ fn missing_file_is_bad_input() {
 
 #[test]
 fn unreachable_ik_names_the_coordinates() {
-    let (code, out, err) = iterdig(&[
-        "inspect", "ik", "--x", "5", "--z", "0", "--attack", "-1.6", "--json",
-    ]);
+    let (code, out, err) = iterdig(&argv("inspect ik --x 5 --z 0 --attack -1.6 --json", &[]));
     assert_eq!(code, 2, "{err}");
     assert!(out.is_empty());
     assert!(
@@ -186,9 +184,10 @@ fn unreachable_ik_names_the_coordinates() {
         "{err}"
     );
     // A reachable target round-trips through forward kinematics (L = 1.7, 0.9, 0.45).
-    let (code, out, err) = iterdig(&[
-        "inspect", "ik", "--x", "1.8", "--z", "-1.15", "--attack", "-2.15", "--json",
-    ]);
+    let (code, out, err) = iterdig(&argv(
+        "inspect ik --x 1.8 --z -1.15 --attack -2.15 --json",
+        &[],
+    ));
     assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
     let q: Vec<f64> = v["q"]
@@ -227,17 +226,10 @@ fn vector(v: &Value) -> Vec<f64> {
 
 #[test]
 fn inspect_dynamics_json() {
-    let (code, out, err) = iterdig(&[
-        "inspect",
-        "dynamics",
-        "--q",
-        "0.1,-1.2,-0.9",
-        "--qd",
-        "0.3,-0.2,0.5",
-        "--qdd",
-        "1,-2,3",
-        "--json",
-    ]);
+    let (code, out, err) = iterdig(&argv(
+        "inspect dynamics --q 0.1,-1.2,-0.9 --qd 0.3,-0.2,0.5 --qdd 1,-2,3 --json",
+        &[],
+    ));
     assert_eq!(code, 0, "{err}");
     assert!(!err.contains("warning"), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();

@@ -2,7 +2,7 @@
 //! code 2 with messages naming the culprit, files written (and not written).
 
 mod common;
-use common::{iterdig, iterdig_env, root, s, tmp};
+use common::{argv, iterdig, iterdig_env, root, s, tmp};
 
 /// This file's temporary folders: `iterdig-cli-data-<pid>-<name>`.
 const P: &str = "cli-data";
@@ -29,16 +29,10 @@ fn finite_array(v: &Value, len: usize, what: &str) {
 
 #[test]
 fn replay_json_shape() {
-    let v = json_of(&[
-        "replay",
-        "--data",
-        "data/paper/cut_A.csv",
-        "--controllers",
-        "ct,ilc,dlc,vso",
-        "--repeat",
-        "2",
-        "--json",
-    ]);
+    let v = json_of(&argv(
+        "replay --data data/paper/cut_A.csv --controllers ct,ilc,dlc,vso --repeat 2 --json",
+        &[],
+    ));
     assert_eq!(v["cut"], "A");
     assert_eq!(v["recorded_passes"], 8);
     let ctrl = v["controllers"].as_object().expect("controllers object");
@@ -88,14 +82,10 @@ fn table1_json_shape() {
 
 #[test]
 fn unknown_controller_is_exit_2_naming_it() {
-    let (c, _, e) = iterdig(&[
-        "replay",
-        "--data",
-        "data/paper/cut_A.csv",
-        "--controllers",
-        "ct,foo",
-        "--json",
-    ]);
+    let (c, _, e) = iterdig(&argv(
+        "replay --data data/paper/cut_A.csv --controllers ct,foo --json",
+        &[],
+    ));
     assert_eq!(c, 2, "{e}");
     assert!(e.contains("foo"), "{e}");
 }
@@ -157,17 +147,10 @@ fn inspect_soil_json() {
         "vertical",
     ];
     let at = |depth: &str| {
-        json_of(&[
-            "inspect",
-            "soil",
-            "--preset",
-            "sandy-clay-loam",
-            "--depth",
-            depth,
-            "--rake",
-            "1.0",
-            "--json",
-        ])
+        json_of(&argv(
+            "inspect soil --preset sandy-clay-loam --depth {} --rake 1.0 --json",
+            &[depth],
+        ))
     };
     let v = at("0.2");
     let obj = v.as_object().unwrap();
@@ -222,9 +205,10 @@ fn inspect_soil_json() {
 
 #[test]
 fn inspect_soil_unknown_preset_lists_the_valid_ones() {
-    let (c, _, e) = iterdig(&[
-        "inspect", "soil", "--preset", "peat", "--depth", "0.2", "--rake", "1.0",
-    ]);
+    let (c, _, e) = iterdig(&argv(
+        "inspect soil --preset peat --depth 0.2 --rake 1.0",
+        &[],
+    ));
     assert_eq!(c, 2, "{e}");
     for w in [
         "peat",
@@ -262,17 +246,10 @@ fn soil_toml_out_of_range_names_key_value_and_range() {
     assert!(done);
     let path = dir.join("steep.toml");
     std::fs::write(&path, text + "\n").unwrap();
-    let (c, _, e) = iterdig(&[
-        "inspect",
-        "soil",
-        "--preset",
-        s(&path),
-        "--depth",
-        "0.2",
-        "--rake",
-        "1.0",
-        "--json",
-    ]);
+    let (c, _, e) = iterdig(&argv(
+        "inspect soil --preset {} --depth 0.2 --rake 1.0 --json",
+        &[s(&path)],
+    ));
     assert_eq!(c, 2, "{e}");
     assert!(
         e.contains(&format!("{}:{line}", s(&path))),
@@ -289,16 +266,10 @@ fn soil_toml_out_of_range_names_key_value_and_range() {
 fn field_writes_exactly_its_three_files() {
     let dir = tmp(P, "field");
     let out = dir.join("run");
-    let v = json_of(&[
-        "field",
-        "--soil",
-        "sandy-clay-loam",
-        "--passes",
-        "2",
-        "--out",
-        s(&out),
-        "--json",
-    ]);
+    let v = json_of(&argv(
+        "field --soil sandy-clay-loam --passes 2 --out {} --json",
+        &[s(&out)],
+    ));
     finite_array(&v["rms_m"], 2, "rms_m");
     let mut names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
@@ -441,18 +412,10 @@ fn field_never_dumps_more_than_the_rated_load() {
             * iterdig_soil::load_preset(soil).unwrap().loose.density;
         for seed in ["303", "404"] {
             let dir = tmp(P, &format!("rated-{soil}-{seed}"));
-            let v = json_of(&[
-                "field",
-                "--soil",
-                soil,
-                "--seed",
-                seed,
-                "--passes",
-                "3",
-                "--out",
-                s(&dir.join("run")),
-                "--json",
-            ]);
+            let v = json_of(&argv(
+                "field --soil {} --seed {} --passes 3 --out {} --json",
+                &[soil, seed, s(&dir.join("run"))],
+            ));
             let r = v["rated_mass_kg"].as_f64().expect("rated_mass_kg");
             assert!((r - rated).abs() < 1e-9, "{soil}: {r} vs {rated}");
             let fill = v["fill_mass_kg"].as_array().unwrap();
@@ -496,9 +459,7 @@ fn inspect_soil_outside_fee_validity_exits_2() {
         assert!(err.contains(needle), "{a:?}: {err}");
     }
     // Inside the validity it is a number.
-    let (c, out, err) = iterdig(&[
-        "inspect", "soil", "--depth", "0.2", "--rake", "1.0", "--json",
-    ]);
+    let (c, out, err) = iterdig(&argv("inspect soil --depth 0.2 --rake 1.0 --json", &[]));
     assert_eq!(c, 0, "{err}");
     assert!(out.contains("\"force\""), "{out}");
 }
@@ -525,9 +486,7 @@ fn live_trench_and_tune_give_the_same_bytes_with_one_and_two_threads() {
         assert!(one.len() > 100, "{args:?}: {one}");
         assert!(one == two, "{args:?}: one and two threads differ");
     }
-    let (_, other_seed, _) = iterdig(&[
-        "live", "--cuts", "3", "--passes", "2", "--seed", "10", "--json",
-    ]);
+    let (_, other_seed, _) = iterdig(&argv("live --cuts 3 --passes 2 --seed 10 --json", &[]));
     let (_, seed9, _) = iterdig_env(runs[0], &[("RAYON_NUM_THREADS", "2")]);
     assert_ne!(other_seed, seed9, "the seed must reach the numbers");
 }
@@ -541,16 +500,10 @@ fn live_trench_and_tune_give_the_same_bytes_with_one_and_two_threads() {
 /// site seed, or a learner whose first pass is not ct fails.
 #[test]
 fn live_learners_start_as_ct_on_the_same_sites() {
-    let v = json_of(&[
-        "live",
-        "--controllers",
-        "ct,ilc,dlc",
-        "--cuts",
-        "2",
-        "--passes",
-        "2",
-        "--json",
-    ]);
+    let v = json_of(&argv(
+        "live --controllers ct,ilc,dlc --cuts 2 --passes 2 --json",
+        &[],
+    ));
     let rms = |k: &str, cut: usize, pass: usize| {
         v["controllers"][k]["per_cut_rms_m"][cut][pass]
             .as_f64()

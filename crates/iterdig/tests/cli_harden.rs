@@ -6,7 +6,7 @@
 //! terminal escaped, and messages never repeat themselves.
 
 mod common;
-use common::{iterdig, root, run_with, s, tmp};
+use common::{argv, iterdig, root, run_with, s, tmp};
 
 /// This file's temporary folders: `iterdig-cli-harden-<pid>-<name>`.
 const P: &str = "cli-harden";
@@ -106,16 +106,10 @@ fn counts_have_stated_limits_named_in_exit_2_messages() {
 
 #[test]
 fn negative_values_parse_as_numbers() {
-    let (code, out, err) = iterdig(&[
-        "inspect",
-        "soil",
-        "--depth",
-        "0.2",
-        "--rake",
-        "1.0",
-        "--velocity",
-        "-5",
-    ]);
+    let (code, out, err) = iterdig(&argv(
+        "inspect soil --depth 0.2 --rake 1.0 --velocity -5",
+        &[],
+    ));
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("depth"), "{out}");
     // A negative length is parsed, then refused by the range check (not by clap).
@@ -172,16 +166,10 @@ fn dataset_extract_checks_everything_before_the_work() {
     let out = dir.join("cut_G.csv");
     let (code, _, err) = iterdig(&["dataset", "extract", s(&log), "--out", s(&out)]);
     assert_eq!(code, 0, "{err}");
-    let (code, _, err) = iterdig(&[
-        "replay",
-        "--data",
-        s(&out),
-        "--controllers",
-        "ct",
-        "--repeat",
-        "0",
-        "--json",
-    ]);
+    let (code, _, err) = iterdig(&argv(
+        "replay --data {} --controllers ct --repeat 0 --json",
+        &[s(&out)],
+    ));
     assert_eq!(code, 0, "{err}");
 }
 
@@ -362,111 +350,52 @@ fn no_command_overwrites_its_own_input() {
     std::fs::hard_link(&cfg, sweep_out.join("manifest.json")).unwrap();
     let cases: Vec<Vec<&str>> = vec![
         vec!["sweep", "merge", s(&shard), "--out", s(&shard)],
-        vec![
-            "sweep",
-            "--sites",
-            "1",
-            "--config",
-            s(&cfg),
-            "--out",
-            s(&sweep_out),
-        ],
+        argv(
+            "sweep --sites 1 --config {} --out {}",
+            &[s(&cfg), s(&sweep_out)],
+        ),
         vec!["log", "import", s(&log), "--out", s(&linked)],
         vec!["log", "export", s(&log), "--mcap", s(&linked)],
-        vec![
-            "log",
-            "export",
-            s(&log),
-            "--mcap",
-            s(&cfg),
-            "--config",
-            s(&cfg),
-        ],
-        vec![
-            "identify",
-            "--log",
-            s(&log),
-            "--out",
-            s(&cfg),
-            "--config",
-            s(&cfg),
-        ],
+        argv(
+            "log export {} --mcap {} --config {}",
+            &[s(&log), s(&cfg), s(&cfg)],
+        ),
+        argv(
+            "identify --log {} --out {} --config {}",
+            &[s(&log), s(&cfg), s(&cfg)],
+        ),
         vec!["identify", "--log", s(&log), "--out", s(&linked)],
-        vec![
-            "replay",
-            "--data",
-            s(&data),
-            "--controllers",
-            "ct",
-            "--mcap",
-            s(&data),
-        ],
-        vec![
-            "replay",
-            "--data",
-            s(&data),
-            "--controllers",
-            "ct",
-            "--settings",
-            s(&settings),
-            "--mcap",
-            s(&settings),
-        ],
-        vec![
-            "live",
-            "--cuts",
-            "1",
-            "--passes",
-            "1",
-            "--controllers",
-            "ct",
-            "--config",
-            s(&cfg),
-            "--mcap",
-            s(&cfg),
-        ],
-        vec![
-            "trench",
-            "--controller",
-            "ct",
-            "--config",
-            s(&cfg),
-            "--mcap",
-            s(&cfg),
-        ],
-        vec![
-            "field",
-            "--passes",
-            "1",
-            "--out",
-            s(&field_out),
-            "--settings",
-            s(&summary),
-        ],
-        vec![
-            "field",
-            "--passes",
-            "1",
-            "--out",
-            s(&g),
-            "--config",
-            s(&cfg),
-            "--mcap",
-            s(&cfg),
-        ],
+        argv(
+            "replay --data {} --controllers ct --mcap {}",
+            &[s(&data), s(&data)],
+        ),
+        argv(
+            "replay --data {} --controllers ct --settings {} --mcap {}",
+            &[s(&data), s(&settings), s(&settings)],
+        ),
+        argv(
+            "live --cuts 1 --passes 1 --controllers ct --config {} --mcap {}",
+            &[s(&cfg), s(&cfg)],
+        ),
+        argv(
+            "trench --controller ct --config {} --mcap {}",
+            &[s(&cfg), s(&cfg)],
+        ),
+        argv(
+            "field --passes 1 --out {} --settings {}",
+            &[s(&field_out), s(&summary)],
+        ),
+        argv(
+            "field --passes 1 --out {} --config {} --mcap {}",
+            &[s(&g), s(&cfg), s(&cfg)],
+        ),
     ];
+    let rows = shard.join("rows.csv");
+    let inputs = [&log, &cfg, &settings, &data, &summary, &rows];
+    let contents =
+        || -> Vec<Vec<u8>> { inputs.iter().map(|p| std::fs::read(p).unwrap()).collect() };
     for args in &cases {
-        let before: Vec<Vec<u8>> = [
-            &log,
-            &cfg,
-            &settings,
-            &data,
-            &summary,
-            &shard.join("rows.csv"),
-        ]
-        .iter()
-        .map(|p| std::fs::read(p).unwrap())
-        .collect();
+        let before = contents();
         let (code, _, err) = iterdig(args);
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(
@@ -474,31 +403,16 @@ fn no_command_overwrites_its_own_input() {
             "{args:?}: {err}"
         );
         said_once(&err);
-        let after: Vec<Vec<u8>> = [
-            &log,
-            &cfg,
-            &settings,
-            &data,
-            &summary,
-            &shard.join("rows.csv"),
-        ]
-        .iter()
-        .map(|p| std::fs::read(p).unwrap())
-        .collect();
+        let after = contents();
         assert_eq!(before, after, "{args:?}: an input changed");
     }
     // replay --mcap with several controllers names one file per controller, each checked.
     let per = dir.join("r-ct.mcap");
     std::fs::hard_link(&data, &per).unwrap();
-    let (code, _, err) = iterdig(&[
-        "replay",
-        "--data",
-        s(&data),
-        "--controllers",
-        "ct,dlc",
-        "--mcap",
-        s(&dir.join("r.mcap")),
-    ]);
+    let (code, _, err) = iterdig(&argv(
+        "replay --data {} --controllers ct,dlc --mcap {}",
+        &[s(&data), s(&dir.join("r.mcap"))],
+    ));
     assert_eq!(code, 2, "{err}");
     assert!(
         err.contains("r-ct.mcap") && err.contains("is the same file"),
@@ -519,16 +433,10 @@ fn reproduce_refuses_an_output_that_is_one_of_its_inputs() {
     let data = dir.join("data");
     std::fs::create_dir_all(&data).unwrap();
     std::fs::copy(root().join("data/paper/cut_A.csv"), data.join("cut_A.csv")).unwrap();
-    let (code, _, err) = iterdig(&[
-        "reproduce",
-        "--quiet",
-        "--out",
-        s(&out),
-        "--data",
-        s(&data),
-        "--settings",
-        s(&settings),
-    ]);
+    let (code, _, err) = iterdig(&argv(
+        "reproduce --quiet --out {} --data {} --settings {}",
+        &[s(&out), s(&data), s(&settings)],
+    ));
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("is the same file as the input"), "{err}");
     assert_eq!(std::fs::read(&settings).unwrap(), before);
@@ -578,37 +486,17 @@ fn excitation_flags_are_validated_before_the_work() {
         said_once(&err);
         assert!(!out.exists(), "{flag} {value}: wrote output");
     }
-    let (code, _, err) = iterdig(&[
-        "field",
-        "--passes",
-        "1",
-        "--out",
-        s(&out),
-        "--excitation-duration",
-        "20",
-    ]);
+    let (code, _, err) = iterdig(&argv(
+        "field --passes 1 --out {} --excitation-duration 20",
+        &[s(&out)],
+    ));
     assert_eq!(code, 2, "{err}");
     assert!(
         err.contains("--excitation-duration needs --path excitation"),
         "{err}"
     );
     // A valid setting changes the run: 20 s at 100 Hz is 2001 samples.
-    let (code, _, err) = iterdig(&[
-        "field",
-        "--soil",
-        "none",
-        "--path",
-        "excitation",
-        "--passes",
-        "1",
-        "--out",
-        s(&out),
-        "--excitation-duration",
-        "20",
-        "--excitation-amplitude",
-        "0.2",
-        "--excitation-center=10,-90,-60",
-    ]);
+    let (code, _, err) = iterdig(&argv("field --soil none --path excitation --passes 1 --out {} --excitation-duration 20 --excitation-amplitude 0.2 --excitation-center=10,-90,-60", &[s(&out)]));
     assert_eq!(code, 0, "{err}");
     let rows = std::fs::read_to_string(out.join("field_log.csv"))
         .unwrap()
@@ -629,31 +517,17 @@ fn an_unwritable_output_is_exit_4_said_once() {
     let in_dir = |name: &str| dir.join(format!("{long}{name}"));
     let (mcap, folder, toml) = (in_dir(".mcap"), in_dir(""), in_dir(".toml"));
     let cases: Vec<Vec<&str>> = vec![
-        vec![
-            "replay",
-            "--data",
-            s(&data),
-            "--controllers",
-            "ct",
-            "--repeat",
-            "0",
-            "--mcap",
-            s(&mcap),
-        ],
+        argv(
+            "replay --data {} --controllers ct --repeat 0 --mcap {}",
+            &[s(&data), s(&mcap)],
+        ),
         vec!["log", "export", s(&log), "--mcap", s(&mcap)],
         vec!["log", "import", s(&log), "--out", s(&toml)],
         vec!["field", "--passes", "1", "--out", s(&folder)],
-        vec![
-            "trench",
-            "--controller",
-            "ct",
-            "--max-passes",
-            "1",
-            "--length",
-            "1.5",
-            "--mcap",
-            s(&mcap),
-        ],
+        argv(
+            "trench --controller ct --max-passes 1 --length 1.5 --mcap {}",
+            &[s(&mcap)],
+        ),
     ];
     for args in &cases {
         let (code, _, err) = iterdig(args);

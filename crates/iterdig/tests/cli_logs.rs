@@ -2,7 +2,7 @@
 //! `log export`, run as the built binary (issue 13).
 
 mod common;
-use common::{iterdig, s, tmp};
+use common::{argv, iterdig, s, tmp};
 
 /// This file's temporary folders: `iterdig-cli-logs-<pid>-<name>`.
 const P: &str = "cli-logs";
@@ -16,19 +16,10 @@ const P: &str = "cli-logs";
 fn excitation_identify_and_mcap_round_trip_through_the_cli() {
     let dir = tmp(P, "exc");
     let mcap = dir.join("run.mcap");
-    let (c, out, e) = iterdig(&[
-        "field",
-        "--soil",
-        "none",
-        "--path",
-        "excitation",
-        "--passes",
-        "1",
-        "--out",
-        s(&dir),
-        "--mcap",
-        s(&mcap),
-    ]);
+    let (c, out, e) = iterdig(&argv(
+        "field --soil none --path excitation --passes 1 --out {} --mcap {}",
+        &[s(&dir), s(&mcap)],
+    ));
     assert_eq!(c, 0, "{out}{e}");
     assert!(!dir.join("terrain.csv").exists());
     let log = dir.join("field_log.csv");
@@ -74,15 +65,10 @@ fn excitation_identify_and_mcap_round_trip_through_the_cli() {
     assert!(d <= 1e-12, "{d}");
 
     let again = dir.join("again.mcap");
-    let (c, out, e) = iterdig(&[
-        "log",
-        "export",
-        s(&log),
-        "--mcap",
-        s(&again),
-        "--controller",
-        "ct",
-    ]);
+    let (c, out, e) = iterdig(&argv(
+        "log export {} --mcap {} --controller ct",
+        &[s(&log), s(&again)],
+    ));
     assert_eq!(c, 0, "{out}{e}");
     assert!(again.is_file());
 }
@@ -98,15 +84,10 @@ fn bad_logs_exit_2_naming_the_place() {
     assert!(!dir.join("o.csv").exists());
     let (c, _, e) = iterdig(&["identify", "--log", s(&f), "--out", s(&dir.join("m.toml"))]);
     assert_eq!(c, 2, "{e}");
-    let (c, _, e) = iterdig(&[
-        "field",
-        "--soil",
-        "none",
-        "--path",
-        "zigzag",
-        "--out",
-        s(&dir),
-    ]);
+    let (c, _, e) = iterdig(&argv(
+        "field --soil none --path zigzag --out {}",
+        &[s(&dir)],
+    ));
     assert_eq!(c, 2, "{e}");
     assert!(e.contains("zigzag"), "{e}");
 }
@@ -134,19 +115,10 @@ fn max_diff(a: &iterdig_io::FieldLog, b: &iterdig_io::FieldLog) -> f64 {
 fn live_replay_and_trench_write_their_runs_as_mcap() {
     let dir = tmp(P, "runs");
     let live = dir.join("live.mcap");
-    let (c, out, e) = iterdig(&[
-        "live",
-        "--cuts",
-        "2",
-        "--passes",
-        "2",
-        "--controllers",
-        "dlc",
-        "--seed",
-        "9",
-        "--mcap",
-        s(&live),
-    ]);
+    let (c, out, e) = iterdig(&argv(
+        "live --cuts 2 --passes 2 --controllers dlc --seed 9 --mcap {}",
+        &[s(&live)],
+    ));
     assert_eq!(c, 0, "{out}{e}");
     assert!(!live.exists(), "several runs: one file per run");
     let site2 = dir.join("live-dlc-site2.mcap");
@@ -155,17 +127,10 @@ fn live_replay_and_trench_write_their_runs_as_mcap() {
     let seed = &meta["iterdig"]["site_seed"];
     assert_eq!(seed, &iterdig_model::rng::derive_seed(9, 1).to_string());
     let field = dir.join("field");
-    let (c, out, e) = iterdig(&[
-        "field",
-        "--passes",
-        "2",
-        "--controller",
-        "dlc",
-        "--seed",
-        seed,
-        "--out",
-        s(&field),
-    ]);
+    let (c, out, e) = iterdig(&argv(
+        "field --passes 2 --controller dlc --seed {} --out {}",
+        &[seed, s(&field)],
+    ));
     assert_eq!(c, 0, "{out}{e}");
     let back = dir.join("site2.csv");
     let (c, out, e) = iterdig(&["log", "import", s(&site2), "--out", s(&back)]);
@@ -177,17 +142,10 @@ fn live_replay_and_trench_write_their_runs_as_mcap() {
 
     let replay = dir.join("replay.mcap");
     let data = common::root().join("data/paper/cut_B.csv");
-    let (c, out, e) = iterdig(&[
-        "replay",
-        "--data",
-        s(&data),
-        "--controllers",
-        "ilc",
-        "--repeat",
-        "1",
-        "--mcap",
-        s(&replay),
-    ]);
+    let (c, out, e) = iterdig(&argv(
+        "replay --data {} --controllers ilc --repeat 1 --mcap {}",
+        &[s(&data), s(&replay)],
+    ));
     assert_eq!(c, 0, "{out}{e}");
     let meta = iterdig_log::mcap_io::read_metadata(&replay).unwrap();
     assert_eq!(meta["iterdig"]["controller"], "ilc");
@@ -202,18 +160,10 @@ fn live_replay_and_trench_write_their_runs_as_mcap() {
     );
 
     let trench = dir.join("trench.mcap");
-    let (c, out, e) = iterdig(&[
-        "trench",
-        "--length",
-        "2",
-        "--max-passes",
-        "2",
-        "--controller",
-        "ct",
-        "--json",
-        "--mcap",
-        s(&trench),
-    ]);
+    let (c, out, e) = iterdig(&argv(
+        "trench --length 2 --max-passes 2 --controller ct --json --mcap {}",
+        &[s(&trench)],
+    ));
     assert_eq!(c, 0, "{out}{e}");
     let r: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(r.get("record").is_none(), "the JSON result carries no logs");

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{iterdig, s, tmp};
+use common::{argv, iterdig, s, tmp};
 use iterdig_io::{read_dataset, read_field_log, write_dataset, write_field_log, Dataset};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -46,15 +46,10 @@ fn machines_at_200_and_50_hz_run_field_extract_replay_table1() {
         let dir = tmp("rate", &format!("e2e-{rate}"));
         let m = machine_at(&dir, rate, None);
         let field = dir.join("field");
-        let (c, _, e) = iterdig(&[
-            "field",
-            "--config",
-            s(&m),
-            "--passes",
-            "2",
-            "--out",
-            s(&field),
-        ]);
+        let (c, _, e) = iterdig(&argv(
+            "field --config {} --passes 2 --out {}",
+            &[s(&m), s(&field)],
+        ));
         assert_eq!(c, 0, "{rate} Hz field: {e}");
         let log_path = field.join("field_log.csv");
         assert_eq!(first_line(&log_path), format!("# sample_rate_hz = {rate}"));
@@ -68,15 +63,10 @@ fn machines_at_200_and_50_hz_run_field_extract_replay_table1() {
 
         let data = dir.join("data");
         let cut = data.join("cut_X.csv");
-        let (c, _, e) = iterdig(&[
-            "dataset",
-            "extract",
-            s(&log_path),
-            "--config",
-            s(&m),
-            "--out",
-            s(&cut),
-        ]);
+        let (c, _, e) = iterdig(&argv(
+            "dataset extract {} --config {} --out {}",
+            &[s(&log_path), s(&m), s(&cut)],
+        ));
         assert_eq!(c, 0, "{rate} Hz extract: {e}");
         assert_eq!(first_line(&cut), format!("# sample_rate_hz = {rate}"));
         let ds = read_dataset(&cut).unwrap();
@@ -87,18 +77,10 @@ fn machines_at_200_and_50_hz_run_field_extract_replay_table1() {
         let second_time = text.lines().nth(3).unwrap().split(',').nth(1).unwrap();
         assert_eq!(second_time, format!("{}", 1.0 / rate as f64));
 
-        let (c, out, e) = iterdig(&[
-            "replay",
-            "--config",
-            s(&m),
-            "--data",
-            s(&cut),
-            "--repeat",
-            "1",
-            "--controllers",
-            "ct,dlc",
-            "--json",
-        ]);
+        let (c, out, e) = iterdig(&argv(
+            "replay --config {} --data {} --repeat 1 --controllers ct,dlc --json",
+            &[s(&m), s(&cut)],
+        ));
         assert_eq!(c, 0, "{rate} Hz replay: {e}");
         let v: Value = serde_json::from_str(&out).unwrap();
         let rms = |k: &str| -> Vec<f64> {
@@ -190,15 +172,10 @@ fn cutoffs_above_the_machines_nyquist_frequency_are_exit_2_before_any_work() {
         .unwrap()
         + 1;
     let out = dir.join("out");
-    let (c, _, e) = iterdig(&[
-        "field",
-        "--config",
-        s(&m),
-        "--passes",
-        "1",
-        "--out",
-        s(&out),
-    ]);
+    let (c, _, e) = iterdig(&argv(
+        "field --config {} --passes 1 --out {}",
+        &[s(&m), s(&out)],
+    ));
     assert_eq!(c, 2, "{e}");
     assert!(
         e.contains(&format!(
@@ -212,19 +189,10 @@ fn cutoffs_above_the_machines_nyquist_frequency_are_exit_2_before_any_work() {
     let m = machine_at(&dir, 50, None);
     let settings = dir.join("q.toml");
     std::fs::write(&settings, "# Q-filter only\n[dlc]\nq_filter_hz = 30.0\n").unwrap();
-    let (c, _, e) = iterdig(&[
-        "field",
-        "--config",
-        s(&m),
-        "--settings",
-        s(&settings),
-        "--controller",
-        "dlc",
-        "--passes",
-        "1",
-        "--out",
-        s(&out),
-    ]);
+    let (c, _, e) = iterdig(&argv(
+        "field --config {} --settings {} --controller dlc --passes 1 --out {}",
+        &[s(&m), s(&settings), s(&out)],
+    ));
     assert_eq!(c, 2, "{e}");
     assert!(
         e.contains(&format!(
@@ -245,19 +213,10 @@ fn a_partial_settings_file_says_which_keys_keep_the_shipped_values() {
         "[ilc]\np = [1.0, 1.0, 1.0]\n[vso.boom]\nw = 0.004\n",
     )
     .unwrap();
-    let (c, _, e) = iterdig(&[
-        "field",
-        "--settings",
-        s(&settings),
-        "--soil",
-        "none",
-        "--passes",
-        "1",
-        "--controller",
-        "ilc",
-        "--out",
-        s(&dir.join("o")),
-    ]);
+    let (c, _, e) = iterdig(&argv(
+        "field --settings {} --soil none --passes 1 --controller ilc --out {}",
+        &[s(&settings), s(&dir.join("o"))],
+    ));
     assert_eq!(c, 0, "{e}");
     let note = e
         .lines()
@@ -273,17 +232,10 @@ fn a_partial_settings_file_says_which_keys_keep_the_shipped_values() {
     // A complete file (the shipped one) gets no note.
     let full = dir.join("full.toml");
     std::fs::write(&full, include_str!("../../../configs/controllers.toml")).unwrap();
-    let (c, _, e) = iterdig(&[
-        "field",
-        "--settings",
-        s(&full),
-        "--soil",
-        "none",
-        "--passes",
-        "1",
-        "--out",
-        s(&dir.join("o2")),
-    ]);
+    let (c, _, e) = iterdig(&argv(
+        "field --settings {} --soil none --passes 1 --out {}",
+        &[s(&full), s(&dir.join("o2"))],
+    ));
     assert_eq!(c, 0, "{e}");
     assert!(!e.contains("note:"), "{e}");
 }

@@ -22,7 +22,7 @@
 //! floor, ≈ 5e-4, rather than of the extraction).
 
 mod common;
-use common::{iterdig, rms, s, tmp};
+use common::{argv, iterdig, rms, s, tmp};
 
 /// This file's temporary folders: `iterdig-inject-<pid>-<name>`.
 const P: &str = "inject";
@@ -76,27 +76,17 @@ fn round_trip(cut: &str, joints: &[usize]) {
     write_dataset(&file, &injected).unwrap();
     let m = injected.passes.len();
     let out = dir.join("field");
-    let (c, _, e) = iterdig(&[
-        "field",
-        "--soil",
-        "none",
-        "--inject",
-        s(&file),
-        "--passes",
-        &m.to_string(),
-        "--out",
-        s(&out),
-    ]);
+    let (c, _, e) = iterdig(&argv(
+        "field --soil none --inject {} --passes {} --out {}",
+        &[s(&file), &m.to_string(), s(&out)],
+    ));
     assert_eq!(c, 0, "field --inject failed: {e}");
     assert!(!out.join("terrain.csv").exists(), "no terrain without soil");
     let rec = dir.join("cut_R.csv");
-    let (c, _, e) = iterdig(&[
-        "dataset",
-        "extract",
-        s(&out.join("field_log.csv")),
-        "--out",
-        s(&rec),
-    ]);
+    let (c, _, e) = iterdig(&argv(
+        "dataset extract {} --out {}",
+        &[s(&out.join("field_log.csv")), s(&rec)],
+    ));
     assert_eq!(c, 0, "extract failed: {e}");
     let got = read_dataset(&rec).unwrap();
     assert_eq!(got.passes.len(), m);
@@ -180,28 +170,16 @@ fn inject_needs_soil_none_and_a_matching_dataset() {
     let file = dir.join("cut_S.csv");
     write_dataset(&file, &Dataset::new("S", vec![vec![[0.0; 3]; 10]])).unwrap();
     let out = dir.join("field");
-    let (c, _, e) = iterdig(&[
-        "field",
-        "--inject",
-        s(&file),
-        "--passes",
-        "1",
-        "--out",
-        s(&out),
-    ]);
+    let (c, _, e) = iterdig(&argv(
+        "field --inject {} --passes 1 --out {}",
+        &[s(&file), s(&out)],
+    ));
     assert_eq!(c, 2, "{e}");
     assert!(e.contains("--soil none"), "{e}");
-    let (c, _, e) = iterdig(&[
-        "field",
-        "--soil",
-        "none",
-        "--inject",
-        s(&file),
-        "--passes",
-        "1",
-        "--out",
-        s(&out),
-    ]);
+    let (c, _, e) = iterdig(&argv(
+        "field --soil none --inject {} --passes 1 --out {}",
+        &[s(&file), s(&out)],
+    ));
     assert_eq!(c, 2, "{e}");
     assert!(e.contains("10 samples") && e.contains("801"), "{e}");
     assert!(!out.join("field_log.csv").exists(), "nothing written");

@@ -67,3 +67,28 @@ pub fn rms(v: impl Iterator<Item = f64>) -> f64 {
     let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
     (s / n.max(1) as f64).sqrt()
 }
+
+/// The arguments of a command line written as one string: `template` split at spaces,
+/// each `{}` replaced by the next of `slots` (paths and values, never split), e.g.
+/// `argv("field --passes 1 --out {}", &[s(&out)])`.
+///
+/// # Panics
+/// If the number of `{}` differs from the number of slots.
+pub fn argv<'a>(template: &'a str, slots: &[&'a str]) -> Vec<&'a str> {
+    let mut next = slots.iter();
+    let args: Vec<&str> = template
+        .split_whitespace()
+        .map(|w| {
+            if w == "{}" {
+                *next.next().expect("fewer slots than {} in the template")
+            } else {
+                w
+            }
+        })
+        .collect();
+    assert!(
+        next.next().is_none(),
+        "more slots than {{}} in `{template}`"
+    );
+    args
+}
