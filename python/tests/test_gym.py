@@ -10,7 +10,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 import iterdig  # noqa: E402
 import iterdig.gym  # noqa: E402
-from conftest import DATA  # noqa: E402
+from conftest import DATA, cli_json  # noqa: E402
 
 CUT_A = DATA / "cut_A.csv"
 
@@ -61,27 +61,68 @@ def test_seeds_make_it_deterministic():
     assert not np.array_equal(roll(1), roll(2))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="numbers: on the regenerated cut A (issue 8 §5) this unfiltered DLC policy goes "
-    "from 46.7 cm on pass 1 to 12.6 cm on the last pass (0.27 of pass 1, bound 0.25); the "
-    "native DLC (Q-filter 0.5 Hz) is at 10.6 cm on pass 8 (Table I). The 0.25 bound was set "
-    "on the old data, not from a spread; strict: an XPASS fails the run",
-)
-def test_dlc_as_a_policy_learns():
-    m = iterdig.Machine.builtin()
-    env = iterdig.gym.PassLearningEnv(CUT_A, machine=m)
-    obs, info = env.reset()
-    first = info["rms_m"]
-    s = env.session
-    rewards = []
-    term = False
+_SHIPPED = iterdig.builtin_settings()
+DLC_HALF_WIDTH, DLC_ORDER = _SHIPPED["dlc"]["diff_half_width"], _SHIPPED["dlc"]["diff_order"]
+
+
+def dlc_policy_episode(env, m, seed=None):
+    """One episode of the DLC as a policy, eq. (8) without a Q-filter: the correction
+    for the next pass is a = u_sent − F·y of the last pass, y = q_r − error. Returns
+    the per-pass RMS (m) and the largest |a| asked for."""
+    obs, info = env.reset(seed=seed)
+    rms, a_max, term = [info["rms_m"]], 0.0, False
     while not term:
-        q_meas = s.reference - obs["error"]
-        a = obs["u_sent"] - m.inverse_measured(q_meas)
+        q_meas = env.session.reference - obs["error"]
+        a = obs["u_sent"] - m.inverse_measured(q_meas, DLC_HALF_WIDTH, DLC_ORDER)
+        a_max = max(a_max, float(np.abs(a).max()))
         obs, r, term, _, _ = env.step(a)
-        rewards.append(r)
-    assert -rewards[-1] < 0.25 * first
+        rms.append(-r)
+    return np.array(rms), a_max
+
+
+def test_dlc_as_a_policy_is_the_rust_dlc(shipped_settings_without_q_filters):
+    """The env driven by the DLC policy is the Rust DLC: every pass's RMS equals
+    `iterdig replay --controllers dlc` with the same settings (the shipped ones without
+    the Q-filter, which the policy does not apply) to 1e-9 m. An independent path: the
+    policy sees only the observation (error, u_sent), and the env's action bound is
+    raised so that it never clips (the policy asks for up to 1.33 on cut A, beyond the
+    default bound 1)."""
+    m = iterdig.Machine.builtin()
+    env = iterdig.gym.PassLearningEnv(CUT_A, machine=m, action_bound=10.0)
+    got, a_max = dlc_policy_episode(env, m)
+    assert a_max < 10.0
+    want = cli_json(
+        "replay", "--data", str(CUT_A), "--controllers", "dlc",
+        "--settings", str(shipped_settings_without_q_filters), "--json",
+    )["controllers"]["dlc"]["rms_m"]
+    assert len(got) == len(want) == env.session.passes
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+
+
+def test_dlc_as_a_policy_learns():
+    """The DLC policy learns: over the episode (8 recorded + 4 repeated passes of cut A)
+    its RMS falls to a share of pass 1 set from the spread over encoder seeds, and it
+    ends far below the zero-action policy (`ct`, the same passes without learning).
+
+    Measured over encoder seeds 1–8 (``reset(seed=s)``; 1 is the machine file's):
+    pass 1 46.649–46.654 cm, last pass 12.56–13.25 cm, last/first 0.2693–0.2840 (mean
+    0.2743, sd 0.0044); ct's last pass 25.988–25.991 cm, DLC/ct at the last pass
+    0.483–0.510 (mean 0.492, sd 0.008). Half the step (6 substeps) moves the ratio by
+    ≤ 0.0002. Bounds ≈ mean ± 4.5 sd: last/first in [0.254, 0.294], DLC/ct ≤ 0.53.
+    (The earlier bound, last/first < 0.25, was set on the data before issue 8's
+    regeneration, not from a spread.)"""
+    m = iterdig.Machine.builtin()
+    env = iterdig.gym.PassLearningEnv(CUT_A, machine=m, action_bound=10.0)
+    for seed in (1, 2, 3):
+        rms, _ = dlc_policy_episode(env, m, seed)
+        obs, info = env.reset(seed=seed)
+        ct_last, term = None, False
+        while not term:
+            obs, r, term, _, _ = env.step(np.zeros_like(obs["u_sent"]))
+            ct_last = -r
+        ratio = rms[-1] / rms[0]
+        assert 0.254 <= ratio <= 0.294, f"seed {seed}: last/first {ratio:.4f}"
+        assert rms[-1] <= 0.53 * ct_last, f"seed {seed}: DLC {rms[-1]:.4f} m, ct {ct_last:.4f} m"
 
 
 def test_vector_env_equals_single_envs():
