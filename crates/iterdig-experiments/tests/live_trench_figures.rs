@@ -75,6 +75,47 @@ fn live_trial_figures() {
     assert!(gap > 10.0, "VSO ahead of DLC after 8 passes by {gap} cm");
 }
 
+/// Live trials at a target depth the arm can cut (README: "at a target depth of
+/// 0.2–0.3 m DLC ends ahead, 1.1–1.3 cm against 3.6–3.8 cm"; docs/benchmark.md §6,
+/// `path.depth` of the machine file changed, the same 7 sites, 8 passes). Measured at
+/// pass 8 (cm; encoder streams 1–8 | 6 substeps, streams 1–3):
+///
+/// | depth | DLC | VSO |
+/// |---|---|---|
+/// | 0.20 m | 1.135–1.149 (sd 0.0053) \| 1.139–1.157 | 3.748–3.915 (sd 0.053) \| 3.693–3.844 |
+/// | 0.30 m | 1.320–1.347 (sd 0.0077) \| 1.315–1.335 | 3.592–3.750 (sd 0.050) \| 3.628–3.673 |
+///
+/// Bounds 5 sd around the shipped stream's value; DLC ahead by > 1.5 cm (2.26–2.78 cm
+/// measured).
+#[test]
+fn live_trial_figures_at_a_cuttable_depth() {
+    let base = Context::builtin().unwrap();
+    let soil = load_soil("sandy-clay-loam").unwrap();
+    for (depth, dlc_cm, vso_cm) in [
+        (0.20, (1.144, 0.027), (3.839, 0.27)),
+        (0.30, (1.332, 0.039), (3.641, 0.25)),
+    ] {
+        let mut cfg = base.cfg.clone();
+        cfg.path.depth = depth;
+        let ctx = base.rebuilt(cfg, base.controllers.clone()).unwrap();
+        let r = live_trials(&ctx, &[Dlc, Vso], &soil, 7, 8, 9, &NoProgress).unwrap();
+        let (d, v) = (
+            r.controllers[0].mean_rms_m[7] * CM,
+            r.controllers[1].mean_rms_m[7] * CM,
+        );
+        println!("depth {depth} m, pass 8: DLC {d:.3} cm, VSO {v:.3} cm");
+        assert!(
+            (d - dlc_cm.0).abs() <= dlc_cm.1,
+            "depth {depth}: DLC {d} cm"
+        );
+        assert!(
+            (v - vso_cm.0).abs() <= vso_cm.1,
+            "depth {depth}: VSO {v} cm"
+        );
+        assert!(v - d > 1.5, "depth {depth}: DLC ahead by {} cm", v - d);
+    }
+}
+
 /// The DLC trench (README: "7 cuts, 77 passes, final profile RMS 7.2 cm, max 34.8 cm
 /// above"), 4 m × 0.8 m, seed 5.
 ///
