@@ -1,10 +1,14 @@
 //! The paper in one computation: the four datasets (regenerated, and compared with
 //! the shipped ones), the replay benchmark, Table I, the live-soil trials and a
-//! trench. Figures and the report are drawn from the [`Reproduction`] by a front end
-//! (the CLI's `reproduce`); this module only computes.
+//! trench. A user's laws ([`Law`]) run beside the shipped four in the replay
+//! benchmark, so they get their replays and Table I entries
+//! ([`Table1Row::others`](crate::table1::Table1Row::others)). Figures and the report
+//! are drawn from the [`Reproduction`] by the `iterdig-report` crate; this module only
+//! computes.
 
 use crate::error::{ExperimentError, Result};
 use crate::field::{generate_paper_cuts, FieldRun};
+use crate::law::Law;
 use crate::live::{live_trials, LiveTrials};
 use crate::progress::Progress;
 use crate::replay::{replay_all, CutReplay, DEFAULT_REPEAT};
@@ -47,25 +51,50 @@ pub struct Reproduction {
     pub clay_sweep: ClaySweep,
 }
 
+/// The shipped laws of the replay benchmark, in the order of every output.
+pub const SHIPPED_LAWS: [ControllerKind; 4] = [
+    ControllerKind::Ct,
+    ControllerKind::Ilc,
+    ControllerKind::Dlc,
+    ControllerKind::Vso,
+];
+
 /// Runs every experiment of the reproduction. With `data_dir` a folder of shipped
 /// datasets, the benchmark uses those and [`Reproduction::shipped_match`] says
 /// whether the regenerated cuts equal them; otherwise it uses the regenerated ones.
+///
+/// `laws` are replayed after the shipped four ([`SHIPPED_LAWS`]) on every cut, with
+/// the same conventions; their names must differ from the shipped ones and from each
+/// other (bad input otherwise). With no extra laws every result is the same, bit for
+/// bit, as without them; the live trials and the trench are the paper's (DLC, VSO).
 pub fn compute(
     ctx: &Context,
     data_dir: Option<&Path>,
+    laws: &[&dyn Law],
     progress: &dyn Progress,
 ) -> Result<Reproduction> {
+    let mut names: Vec<&str> = SHIPPED_LAWS.iter().map(|k| k.name()).collect();
+    for l in laws {
+        if names.contains(&l.name()) || l.name().is_empty() {
+            return Err(ExperimentError::Input(format!(
+                "law name {:?}: empty, or already used by another law of the reproduction ({})",
+                l.name(),
+                names.join(", ")
+            )));
+        }
+        names.push(l.name());
+    }
     // The shipped datasets are read and checked against the machine (rate, pass
     // lengths) before any simulation, so a mismatch fails at once.
     let shipped = match data_dir {
-        Some(dir) if dir.is_dir() => {
+        Some(dir) => {
             let shipped = read_dataset_dir(dir).map_err(ExperimentError::input)?;
             for d in &shipped {
                 crate::replay::check_dataset(ctx, d)?;
             }
             Some(shipped)
         }
-        _ => None,
+        None => None,
     };
     let generated = generate_paper_cuts(ctx, progress)?;
     let (fresh, field_runs): (Vec<Dataset>, Vec<FieldRun>) = generated.into_iter().unzip();
@@ -78,13 +107,12 @@ pub fn compute(
         _ => (fresh, None),
     };
     use ControllerKind::*;
-    let replays = replay_all(
-        ctx,
-        &datasets,
-        &[Ct, Ilc, Dlc, Vso],
-        DEFAULT_REPEAT,
-        progress,
-    )?;
+    let all: Vec<&dyn Law> = SHIPPED_LAWS
+        .iter()
+        .map(|k| k as &dyn Law)
+        .chain(laws.iter().copied())
+        .collect();
+    let replays = replay_all(ctx, &datasets, &all, DEFAULT_REPEAT, progress)?;
     let table = table1(&replays);
     let soil = iterdig_soil::load_preset(LIVE_SOIL).map_err(ExperimentError::input)?;
     let live = live_trials(

@@ -22,16 +22,21 @@ pub const TERRAIN_BEFORE_COLOR: Rgb = Rgb(176, 132, 84);
 /// Colour of the terrain after the passes.
 pub const TERRAIN_AFTER_COLOR: Rgb = Rgb(120, 66, 18);
 
-/// Colour and marker of a controller: VSO, DLC and ILC (case-insensitive,
-/// matched as a prefix/substring) get fixed styles so figures agree with each
-/// other; any other name gets a palette entry chosen by `index`.
+/// Colour and marker of a controller: VSO, DLC and ILC (case-insensitive, the
+/// label's first word: `"DLC, cut A"`) get fixed styles so figures agree with each
+/// other; any other name (a user's law such as `"P-ILC-FORGET"`, which must not look
+/// like ILC) gets a palette entry chosen by `index`.
 pub fn controller_style(name: &str, index: usize) -> (Rgb, Marker) {
     let n = name.to_ascii_uppercase();
-    if n.contains("VSO") {
+    let first = n
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .next()
+        .unwrap_or("");
+    if first == "VSO" {
         (Rgb(31, 119, 180), Marker::Circle)
-    } else if n.contains("DLC") {
+    } else if first == "DLC" {
         (Rgb(214, 39, 40), Marker::Square)
-    } else if n.contains("ILC") {
+    } else if first == "ILC" {
         (Rgb(44, 160, 44), Marker::Triangle)
     } else {
         const PALETTE: [(Rgb, Marker); 5] = [
@@ -342,7 +347,7 @@ pub type SweepCurve = (String, Vec<f64>);
 /// three panels against c_u (kPa): the baseline's final RMS error (m, plotted in cm)
 /// per site; the VSO minimum RMS of each regenerated clay cut (m, in cm); and the DLC
 /// and ILC extra passes of Table I (passes, negative = before the VSO). Curve labels
-/// containing "VSO"/"DLC"/"ILC" get the controllers' styles ([`controller_style`]) and
+/// whose first word is "VSO"/"DLC"/"ILC" get the controllers' styles ([`controller_style`]) and
 /// labels ending in "D" (cut D) are dashed. `shipped_kpa` is marked with a narrow band labelled
 /// "shipped".
 pub fn fig_clay_sensitivity(

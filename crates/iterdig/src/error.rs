@@ -75,6 +75,17 @@ impl From<iterdig_plot::PlotError> for CliError {
     }
 }
 
+/// A reproduction failed: the experiments' classes, a figure, or a serialisation (a bug).
+impl From<iterdig_report::ReportError> for CliError {
+    fn from(e: iterdig_report::ReportError) -> Self {
+        match e {
+            iterdig_report::ReportError::Experiment(e) => e.into(),
+            iterdig_report::ReportError::Plot(e) => e.into(),
+            e @ iterdig_report::ReportError::Serialize(_) => CliError::Bug(e.to_string()),
+        }
+    }
+}
+
 impl From<serde_json::Error> for CliError {
     fn from(e: serde_json::Error) -> Self {
         CliError::Bug(format!("JSON serialisation: {e}"))

@@ -1,5 +1,5 @@
 //! `iterdig`: learning control in autonomous excavation — command-line tool, a thin
-//! front end over `iterdig-experiments`: argument parsing (one module per command
+//! front end over `iterdig-experiments` and `iterdig-report` (`reproduce`): argument parsing (one module per command
 //! in `commands`), output formatting, progress bars and exit codes.
 //!
 //! Exit codes (module `error`): 0 success, 1 internal error (a bug), 2 bad input (file,
@@ -18,7 +18,6 @@ mod limits;
 mod mcap_out;
 mod output;
 mod progress;
-mod report;
 
 use clap::{Parser, Subcommand};
 use commands::*;

@@ -1,15 +1,14 @@
 //! `iterdig reproduce`: the paper in one command — datasets (regenerated and checked
 //! against the shipped ones), the replay benchmark, Table I, live-soil trials, a
-//! trench, every figure (PNG + SVG) and a self-contained `report.html`.
+//! trench, every figure (PNG + SVG) and a self-contained `report.html`. The work is
+//! `iterdig_report::Reproduce`; this module parses, calls and prints.
 
 use crate::error::{CliError, Result};
-use crate::output::{
-    config_name, default_data_dir, ensure_outputs_not_inputs, out, outln, SetupArgs,
-};
+use crate::output::{default_data_dir, out, outln, SetupArgs};
 use crate::progress::Bars;
-use iterdig_experiments::reproduce::{compute, sweep_section, SweepSizes};
-use iterdig_experiments::setup::DEFAULT_CONTROLLERS_NAME;
-use std::path::{Path, PathBuf};
+use iterdig_experiments::reproduce::SweepSizes;
+use iterdig_report::Reproduce;
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Reproduce the paper: datasets, replay benchmark, Table I, live trials, trench,
@@ -53,76 +52,34 @@ pub fn run(a: Args) -> Result {
         Some(d) => Some(d.clone()),
         None => shipped_at_machine_rate(&ctx, a.quiet)?,
     };
-    // An output may not be one of the inputs (same inode: the machine or settings
-    // file, a dataset). Checked on the top-level outputs before computing, and on
-    // every staged file before the commit.
-    let datasets: Vec<PathBuf> = dir
-        .as_deref()
-        .and_then(|d| std::fs::read_dir(d).ok())
-        .map(|rd| rd.flatten().map(|e| e.path()).collect())
-        .unwrap_or_default();
-    let mut inputs: Vec<Option<&Path>> = vec![
-        a.setup.config.as_deref(),
-        a.setup.model_config.as_deref(),
-        a.setup.settings.as_deref(),
-    ];
-    inputs.extend(datasets.iter().map(|p| Some(p.as_path())));
-    let top: Vec<PathBuf> = crate::report::TOP_LEVEL_OUTPUTS
-        .iter()
-        .map(|n| a.out.join(n))
-        .collect();
-    ensure_outputs_not_inputs(&top, &inputs)?;
-    // Transactional output (docs/formats.md): the target is checked and a staging
-    // folder created before computing; everything is written there and moved into
-    // place only when complete.
-    let staging = iterdig_io::Staging::begin(&a.out).map_err(|e| match e {
-        iterdig_io::IoError::Invalid { .. } => CliError::input(e),
-        e => CliError::from(e),
-    })?;
-    let bars = Bars::new(a.quiet);
-    let r = compute(&ctx, dir.as_deref(), &bars)?;
-    let plant = crate::commands::sweep::read_text(&a.setup.config, "--config")?;
-    let model = match &a.setup.model_config {
-        None => None,
-        Some(_) => Some(crate::commands::sweep::read_text(
-            &a.setup.model_config,
-            "--model-config",
-        )?),
-    };
-    let sweep = sweep_section(
-        (&plant.0, &plant.1),
-        model.as_ref().map(|(t, n)| (t.as_str(), n.as_str())),
-        &ctx.controllers,
-        if a.quick {
+    let (plant, plant_name) = crate::commands::sweep::read_text(&a.setup.config, "--config")?;
+    let mut job = Reproduce::new(&ctx)
+        .machine_file(plant, plant_name)
+        .sweep_sizes(if a.quick {
             SweepSizes::QUICK
         } else {
             SweepSizes::FULL
-        },
-        &bars,
-    )?;
-    let settings_name = a
-        .setup
-        .settings
-        .as_ref()
-        .map_or(DEFAULT_CONTROLLERS_NAME.to_string(), |p| {
-            p.display().to_string()
-        });
-    let written = crate::report::write_outputs(
-        &ctx,
-        &config_name(a.setup.config.as_deref()),
-        &settings_name,
-        &r,
-        &sweep,
-        staging.dir(),
-        a.quiet,
-    )?;
-    let written_len = written.len();
-    drop(written);
-    // No output may replace an input (the last check, on every staged file: figures
-    // included); the target is untouched until the commit.
-    ensure_outputs_not_inputs(&staging.planned()?, &inputs)?;
-    staging.commit()?;
+        })
+        .protect_inputs(
+            [&a.setup.config, &a.setup.model_config, &a.setup.settings]
+                .into_iter()
+                .flatten()
+                .cloned(),
+        );
+    if a.setup.model_config.is_some() {
+        let (model, name) =
+            crate::commands::sweep::read_text(&a.setup.model_config, "--model-config")?;
+        job = job.model_machine_file(model, name);
+    }
+    if let Some(s) = &a.setup.settings {
+        job = job.settings_name(s.display().to_string());
+    }
+    if let Some(d) = &dir {
+        job = job.data_dir(d);
+    }
+    let done = job.run(&a.out, &Bars::new(a.quiet))?;
     if !a.quiet {
+        let r = &done.results.reproduction;
         out!("{}", r.table1.text())?;
         if let (Some(m), Some(dir)) = (r.shipped_match, &dir) {
             outln!(
@@ -133,7 +90,7 @@ pub fn run(a: Args) -> Result {
         }
         outln!(
             "wrote {} files into {} in {:.1} s:",
-            written_len,
+            done.written.len(),
             a.out.display(),
             t0.elapsed().as_secs_f64()
         )?;

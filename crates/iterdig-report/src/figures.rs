@@ -1,32 +1,28 @@
-//! The figures and the report of `iterdig reproduce`, drawn from the
-//! [`Reproduction`] that `iterdig_experiments::reproduce::compute` returns.
-//!
-//! Only files named here are written into the output folder, each atomically
-//! (temporary file, then rename), and only after the whole computation succeeded.
+//! The figures of a reproduction, drawn from the [`Reproduction`] that
+//! [`iterdig_experiments::reproduce::compute`] returns and from its [`SweepSection`]:
+//! file stems, captions and [`plot::Figure`]s, in the report's order. A user's law
+//! (any name beyond the shipped four) appears in Fig. 7 and Fig. 8 beside the learners.
 
-use crate::error::Result;
-use indicatif::{ProgressBar, ProgressStyle};
 use iterdig_experiments::field::{CutSpec, FieldRun, PAPER_CUTS};
 use iterdig_experiments::replay::DEFAULT_REPEAT;
-use iterdig_experiments::reproduce::{
-    Reproduction, SweepSection, LIVE_CUTS, LIVE_PASSES, LIVE_SEED, LIVE_SOIL, TRENCH_SEED,
-};
+use iterdig_experiments::reproduce::{Reproduction, SweepSection, LIVE_CUTS};
 use iterdig_experiments::sensitivity::ClaySweep;
 use iterdig_experiments::table1::{Table1Entry, Table1Row};
 use iterdig_experiments::trench::TrenchSpec;
 use iterdig_experiments::Context;
-use iterdig_io::{write_atomic, Dataset};
+use iterdig_io::Dataset;
 use iterdig_model::kinematics::forward_kinematics;
 use iterdig_plot as plot;
-use serde::Serialize;
-use std::path::{Path, PathBuf};
+
+/// A figure of the report: file stem (`fig8_rms`), caption, figure.
+pub type NamedFigure = (String, String, plot::Figure);
 
 fn pts(v: &[iterdig_model::kinematics::Point2]) -> Vec<(f64, f64)> {
     v.iter().map(|p| (p.x, p.y)).collect()
 }
 
 /// The figures of the reproduction, with file stems and captions.
-pub fn figures(ctx: &Context, r: &Reproduction) -> Vec<(String, String, plot::Figure)> {
+pub fn figures(ctx: &Context, r: &Reproduction) -> Vec<NamedFigure> {
     let desired = pts(&ctx.reference.tip);
     let mut figs = Vec::new();
     // Fig. 1: the cut-A field passes of the baseline.
@@ -69,11 +65,12 @@ pub fn figures(ctx: &Context, r: &Reproduction) -> Vec<(String, String, plot::Fi
     f5.title = "Disturbances of the four cuts (boom joint)".into();
     f5.height = f5.width * 3 / 4;
     figs.push(("fig5a_disturbances".into(), "Fig. 5a — disturbances recovered from the four cuts, boom joint only, first pass light grey to last pass black.".into(), f5));
-    // Fig. 7: tip trajectories under cut D.
+    // Fig. 7: tip trajectories under cut D: the shipped learners, then a user's laws.
     if let Some(d) = r.replays.iter().find(|c| c.cut == "D").or(r.replays.last()) {
         let ctrls: Vec<plot::ControllerPaths> = ["ilc", "dlc", "vso"]
             .iter()
             .filter_map(|k| d.runs.iter().find(|x| x.controller == *k))
+            .chain(d.runs.iter().filter(|x| !is_shipped(&x.controller)))
             .map(|x| {
                 (
                     x.controller.to_uppercase(),
@@ -87,23 +84,7 @@ pub fn figures(ctx: &Context, r: &Reproduction) -> Vec<(String, String, plot::Fi
             plot::fig7_tip_trajectories(&ctrls, &desired),
         ));
     }
-    // Fig. 8: RMS per pass.
-    let cuts: Vec<plot::CutRms> = r
-        .replays
-        .iter()
-        .map(|c| {
-            (
-                c.cut.clone(),
-                c.runs
-                    .iter()
-                    .filter(|x| x.controller != "ct")
-                    .map(|x| (x.controller.to_uppercase(), x.rms_m.clone()))
-                    .collect(),
-                c.recorded_passes,
-            )
-        })
-        .collect();
-    figs.push(("fig8_rms".into(), format!("Fig. 8 — RMS distance between the bucket tip and the reference per pass; passes after M repeat the last recorded disturbance ({DEFAULT_REPEAT} asterisk passes)."), plot::fig8_rms(&cuts)));
+    figs.push(("fig8_rms".into(), format!("Fig. 8 — RMS distance between the bucket tip and the reference per pass; passes after M repeat the last recorded disturbance ({DEFAULT_REPEAT} asterisk passes)."), plot::fig8_rms(&fig8_data(r))));
     let series: Vec<(String, Vec<f64>)> = r
         .live
         .controllers
@@ -130,9 +111,36 @@ pub fn figures(ctx: &Context, r: &Reproduction) -> Vec<(String, String, plot::Fi
     figs
 }
 
+/// The data of Fig. 8: per cut, the RMS tip error per pass (m) of every replayed law
+/// but the baseline `ct` (upper-case names, in the replay's order: ILC, DLC, VSO, then
+/// a user's laws), and the number of recorded passes M.
+pub fn fig8_data(r: &Reproduction) -> Vec<plot::CutRms> {
+    r.replays
+        .iter()
+        .map(|c| {
+            (
+                c.cut.clone(),
+                c.runs
+                    .iter()
+                    .filter(|x| x.controller != "ct")
+                    .map(|x| (x.controller.to_uppercase(), x.rms_m.clone()))
+                    .collect(),
+                c.recorded_passes,
+            )
+        })
+        .collect()
+}
+
+/// Whether `name` is one of the shipped laws of the replay benchmark.
+fn is_shipped(name: &str) -> bool {
+    iterdig_experiments::reproduce::SHIPPED_LAWS
+        .iter()
+        .any(|k| k.name() == name)
+}
+
 /// The figures of the sweep section (issue 12): the distribution of passes needed per
 /// controller and soil, and passes needed / final RMS against F's valve-gain factor.
-pub fn sweep_figures(s: &SweepSection) -> Vec<(String, String, plot::Figure)> {
+pub fn sweep_figures(s: &SweepSection) -> Vec<NamedFigure> {
     let p = &s.sites;
     let censored = p.summary.censored_at;
     let groups: Vec<(String, Vec<plot::SweepSample>)> = p
@@ -264,7 +272,7 @@ pub fn sweep_figures(s: &SweepSection) -> Vec<(String, String, plot::Figure)> {
 }
 
 /// The animation of field run `run`, dug at paper cut `cut` by the baseline `ct`.
-fn animation(ctx: &Context, cut: &CutSpec, run: &FieldRun) -> plot::Animation {
+pub(crate) fn animation(ctx: &Context, cut: &CutSpec, run: &FieldRun) -> plot::Animation {
     let stride = 5;
     plot::Animation {
         title: format!(
@@ -295,131 +303,6 @@ fn animation(ctx: &Context, cut: &CutSpec, run: &FieldRun) -> plot::Animation {
             })
             .collect(),
     }
-}
-
-/// The files `reproduce` writes at the top of its folder (figures go below `figures/`).
-pub const TOP_LEVEL_OUTPUTS: [&str; 6] = [
-    "table1.json",
-    "replay.json",
-    "live.json",
-    "trench.json",
-    "clay_sweep.json",
-    "report.html",
-];
-
-/// Writes figures, JSON results and the report into `out`; returns the written paths.
-pub fn write_outputs(
-    ctx: &Context,
-    config_name: &str,
-    settings_name: &str,
-    r: &Reproduction,
-    sweep: &SweepSection,
-    out: &Path,
-    quiet: bool,
-) -> Result<Vec<PathBuf>> {
-    let mut figs = figures(ctx, r);
-    figs.extend(sweep_figures(sweep));
-    let fig_dir = out.join("figures");
-    crate::output::ensure_dir(&fig_dir)?;
-    let mut written = Vec::new();
-    let pb = if quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(figs.len() as u64)
-    };
-    pb.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} figures {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    for (stem, _, fig) in &figs {
-        pb.set_message(stem.clone());
-        let png = fig_dir.join(format!("{stem}.png"));
-        let svg = fig_dir.join(format!("{stem}.svg"));
-        plot::render_png(fig, &png)?;
-        plot::render_svg(fig, &svg)?;
-        written.push(png);
-        written.push(svg);
-        pb.inc(1);
-    }
-    pb.finish_and_clear();
-    fn json(out: &Path, name: &str, v: &(impl Serialize + ?Sized)) -> Result<PathBuf> {
-        let p = out.join(name);
-        write_atomic(&p, serde_json::to_string_pretty(v)?.as_bytes())?;
-        Ok(p)
-    }
-    written.push(json(out, "table1.json", &r.table1)?);
-    written.push(json(out, "replay.json", &r.replays)?);
-    written.push(json(out, "live.json", &r.live)?);
-    written.push(json(out, "trench.json", &r.trench)?);
-    written.push(json(out, "clay_sweep.json", &r.clay_sweep)?);
-    for (dir, part) in [("sweep", &sweep.sites), ("sweep_mismatch", &sweep.mismatch)] {
-        let d = out.join(dir);
-        crate::output::ensure_dir(&d)?;
-        iterdig_experiments::sweep::write_sweep_files(&d, &part.manifest, &part.rows)?;
-        for f in ["rows.csv", "rows.parquet", "manifest.json"] {
-            if d.join(f).is_file() {
-                written.push(d.join(f));
-            }
-        }
-    }
-    let seeds = PAPER_CUTS
-        .iter()
-        .map(|c| format!("cut {}: soil {}, seed {}, {} passes (baseline ct)", c.name, c.soil, c.seed, c.passes))
-        .chain([
-            format!("live trials: {LIVE_CUTS} sites of {LIVE_SOIL}, base seed {LIVE_SEED}, {LIVE_PASSES} passes"),
-            format!("trench: seed {TRENCH_SEED}; encoder seed {} (per-pass streams derived from it)", ctx.cfg.sensors.seed),
-        ])
-        .collect::<Vec<_>>()
-        .join("\n");
-    let mut notes = vec![
-        format!("Replay benchmark: every controller gets the same disturbance vectors at the servo input; after the M recorded passes the last vector is repeated for {DEFAULT_REPEAT} passes."),
-        "RMS = time-aligned RMS distance between the bucket tip and the reference tip over the pass (docs/benchmark.md).".to_string(),
-    ];
-    if let Some(m) = r.shipped_match {
-        notes.push(format!(
-            "Regenerated datasets equal the shipped data/paper files: {}.",
-            if m {
-                "yes"
-            } else {
-                "NO — the benchmark used the shipped files"
-            }
-        ));
-    }
-    notes.push(format!(
-        "Trench: {} cuts, passes per cut {:?}, final profile RMS error {:.1} cm, max above desired {:.1} cm.",
-        r.trench.base_x_m.len(), r.trench.passes, r.trench.final_profile_rms_m * 100.0, r.trench.final_profile_max_above_m * 100.0
-    ));
-    notes.push(format!(
-        "Sweep (text; docs/sweeps.md):\n{}",
-        sweep.sites.summary.text()
-    ));
-    notes.push(format!(
-        "Sweep over F's valve-gain error (text):\n{}",
-        sweep.mismatch.summary.text()
-    ));
-    let data = plot::ReportData {
-        title: "iterdig — Learning Disturbances in Autonomous Excavation, reproduced".into(),
-        version: format!("iterdig {}", env!("CARGO_PKG_VERSION")),
-        table1: r.table1.cuts.clone(),
-        figures: figs.into_iter().map(|(_, cap, f)| (cap, f)).collect(),
-        configs: vec![
-            (
-                format!("machine: {config_name}"),
-                toml::to_string(&ctx.cfg)?,
-            ),
-            (
-                format!("controllers: {settings_name}"),
-                toml::to_string(&ctx.controllers)?,
-            ),
-            ("seeds".into(), seeds),
-        ],
-        notes,
-        animation: Some(animation(ctx, &PAPER_CUTS[0], &r.field_runs[0])),
-    };
-    let report = out.join("report.html");
-    plot::write_report(&report, &data)?;
-    written.push(report);
-    Ok(written)
 }
 
 /// The clay sweep figure ([`iterdig_plot::fig_clay_sensitivity`]).
