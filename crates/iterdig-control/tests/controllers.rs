@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use iterdig_control::*;
-use iterdig_model::{InverseModel, Joint3};
+use iterdig_model::{InverseModel, Joint3, JointTrajectory};
 use std::sync::Arc;
 
 const MODEL: LinearModel = LinearModel { m: 0.05, c: 1.0 };
@@ -37,17 +37,23 @@ fn ct_without_disturbance_tracks_exactly_and_never_learns() {
     assert!(rms(&e1) > 0.01);
 }
 
-#[test]
-fn dlc_with_exact_inverse_converges_in_one_pass() {
-    let r = reference(300, 6);
-    let d = disturbance(r.len(), 6, 1.0);
+/// The DLC with the exact inverse, F·y by plain central differences (the plant's own
+/// discretisation), no smoothing or Q-filter, P-only feedback.
+fn central_difference_dlc(r: &JointTrajectory) -> DlcController {
     let settings = DlcSettings {
         diff_half_width: 1,
         diff_order: 2,
         smooth_half_width: 0,
         q_filter_hz: None,
     };
-    let mut c = DlcController::new(&r, Arc::new(MODEL), &p_only(), &settings).unwrap();
+    DlcController::new(r, Arc::new(MODEL), &p_only(), &settings).unwrap()
+}
+
+#[test]
+fn dlc_with_exact_inverse_converges_in_one_pass() {
+    let r = reference(300, 6);
+    let d = disturbance(r.len(), 6, 1.0);
+    let mut c = central_difference_dlc(&r);
     let e1 = run_pass(&mut c, MODEL, &r, &d, 1);
     assert!(
         rms(&e1) > 0.01,
@@ -77,16 +83,10 @@ fn dlc_error_follows_the_disturbance_change_eq_10() {
     let d1 = disturbance(r.len(), 6, 1.0);
     let d2 = disturbance(r.len(), 6, 1.6);
     let dd: Vec<Joint3> = d2.iter().zip(&d1).map(|(a, b)| a - b).collect();
-    let settings = DlcSettings {
-        diff_half_width: 1,
-        diff_order: 2,
-        smooth_half_width: 0,
-        q_filter_hz: None,
-    };
-    let mut c = DlcController::new(&r, Arc::new(MODEL), &p_only(), &settings).unwrap();
+    let mut c = central_difference_dlc(&r);
     run_pass(&mut c, MODEL, &r, &d1, 1);
     let e2 = run_pass(&mut c, MODEL, &r, &d2, 2);
-    let mut fresh = DlcController::new(&r, Arc::new(MODEL), &p_only(), &settings).unwrap();
+    let mut fresh = central_difference_dlc(&r);
     let e_dd = run_pass(&mut fresh, MODEL, &r, &dd, 1);
     for i in 0..r.len() {
         assert!((e2[i] - e_dd[i]).amax() < 1e-9);

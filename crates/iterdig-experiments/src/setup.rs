@@ -125,12 +125,7 @@ impl Context {
 
     /// The simulator of this context.
     pub fn simulator(&self) -> Simulator<'_> {
-        Simulator {
-            machine: &self.machine,
-            reference: &self.reference,
-            substeps: self.cfg.simulation.substeps,
-            sensors: self.cfg.sensors.clone(),
-        }
+        Simulator::of_config(&self.machine, &self.reference, &self.cfg)
     }
 
     /// A fresh controller of the given kind, initialised with u0 = F·r (12).

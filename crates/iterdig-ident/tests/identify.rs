@@ -91,12 +91,7 @@ fn identify_recovers_a_perturbed_machine_from_an_excitation_log() {
     let (exc, _) = excitation_reference(&base, &ExcitationParams::default()).unwrap();
     let u_ff = base.inverse(&exc.joints);
     let mut ct = CtController::with_feedforward(&exc.joints, u_ff, &cfg.feedback).unwrap();
-    let sim = Simulator {
-        machine: &truth,
-        reference: &exc,
-        substeps: cfg.simulation.substeps,
-        sensors: cfg.sensors.clone(),
-    };
+    let sim = Simulator::of_config(&truth, &exc, &cfg);
     let log = sim.run_pass(&mut ct, 1, 7, None, None).unwrap();
 
     let opts = IdentifyOptions::all(exc.joints.dt, cfg.simulation.substeps);

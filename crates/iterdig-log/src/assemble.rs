@@ -211,8 +211,22 @@ fn window(t: &[i64], a: i64, b: i64) -> std::ops::Range<usize> {
     t.partition_point(|&x| x < a)..t.partition_point(|&x| x < b)
 }
 
-/// Linear interpolation of a (cleaned, increasing) stream at increasing times.
-fn linear<const N: usize>(s: &Series<N>, r: std::ops::Range<usize>, grid: &[i64]) -> Vec<[f64; N]> {
+/// How a stream is read between its samples.
+#[derive(Clone, Copy, PartialEq)]
+enum Between {
+    /// Linear interpolation (angles, rates, tip, force).
+    Linear,
+    /// Zero-order hold: the latest sample at or before the time (commands).
+    Hold,
+}
+
+/// A (cleaned, increasing) stream at increasing grid times, read `between` samples.
+fn resample<const N: usize>(
+    s: &Series<N>,
+    r: std::ops::Range<usize>,
+    grid: &[i64],
+    between: Between,
+) -> Vec<[f64; N]> {
     let (t, v) = (&s.t_ns[r.clone()], &s.v[r]);
     let mut k = 0;
     grid.iter()
@@ -220,26 +234,12 @@ fn linear<const N: usize>(s: &Series<N>, r: std::ops::Range<usize>, grid: &[i64]
             while k + 1 < t.len() && t[k + 1] <= g {
                 k += 1;
             }
-            if t[k] == g || k + 1 == t.len() {
+            if between == Between::Hold || t[k] == g || k + 1 == t.len() {
                 v[k]
             } else {
                 let w = (g - t[k]) as f64 / (t[k + 1] - t[k]) as f64;
                 std::array::from_fn(|j| v[k][j] + (v[k + 1][j] - v[k][j]) * w)
             }
-        })
-        .collect()
-}
-
-/// Zero-order hold: the latest sample at or before each grid time.
-fn hold<const N: usize>(s: &Series<N>, r: std::ops::Range<usize>, grid: &[i64]) -> Vec<[f64; N]> {
-    let (t, v) = (&s.t_ns[r.clone()], &s.v[r]);
-    let mut k = 0;
-    grid.iter()
-        .map(|&g| {
-            while k + 1 < t.len() && t[k + 1] <= g {
-                k += 1;
-            }
-            v[k]
         })
         .collect()
 }
@@ -427,16 +427,16 @@ pub fn assemble(
         let mut p = PassLog::new(rates.is_some(), tip.is_some(), soil.is_some());
         p.dt = 1.0 / rate_hz;
         p.time = (0..n).map(|i| i as f64 / rate_hz).collect();
-        p.q = linear(&angles, sub(&angles.t_ns, &ra), &grid);
-        p.u = hold(&commands, sub(&commands.t_ns, &rc), &grid);
+        p.q = resample(&angles, sub(&angles.t_ns, &ra), &grid, Between::Linear);
+        p.u = resample(&commands, sub(&commands.t_ns, &rc), &grid, Between::Hold);
         if let (Some(s), Some(r)) = (&rates, &rr) {
-            p.qd = Some(linear(s, sub(&s.t_ns, r), &grid));
+            p.qd = Some(resample(s, sub(&s.t_ns, r), &grid, Between::Linear));
         }
         if let (Some(s), Some(r)) = (&tip, &rt) {
-            p.tip = Some(linear(s, sub(&s.t_ns, r), &grid));
+            p.tip = Some(resample(s, sub(&s.t_ns, r), &grid, Between::Linear));
         }
         if let (Some(s), Some(r)) = (&soil, &rs) {
-            p.soil_force = Some(linear(s, sub(&s.t_ns, r), &grid));
+            p.soil_force = Some(resample(s, sub(&s.t_ns, r), &grid, Between::Linear));
         }
         report.pass_samples.push(n);
         log.passes.push(p);

@@ -7,6 +7,19 @@ use iterdig_log::mcap_io::ExportRun;
 use iterdig_log::{assemble, import_log, write_mcap, ImportMap, RawLog, Series, StartPoseRule};
 use std::path::Path;
 
+/// The import of `raw` at 100 Hz with the default start-pose rule; prints the report.
+fn assemble_at_100_hz(raw: &RawLog) -> (iterdig_io::FieldLog, iterdig_log::ImportReport) {
+    let (log, report) = assemble(
+        Path::new("synthetic"),
+        raw,
+        100.0,
+        &StartPoseRule::default(),
+    )
+    .unwrap();
+    println!("{report}");
+    (log, report)
+}
+
 /// Angles linear in time at 250 Hz with uneven spacing, commands held at 50 Hz,
 /// starting at different times: the 100 Hz output is exact on the linear signal
 /// (linear interpolation is exact for it), equals the held command, and never
@@ -32,14 +45,7 @@ fn resampling_is_exact_on_a_linear_signal_and_does_not_extrapolate() {
         commands: commands.clone(),
         ..RawLog::default()
     };
-    let (log, report) = assemble(
-        Path::new("synthetic"),
-        &raw,
-        100.0,
-        &StartPoseRule::default(),
-    )
-    .unwrap();
-    println!("{report}");
+    let (log, report) = assemble_at_100_hz(&raw);
     assert_eq!(log.passes.len(), 1);
     let p = &log.passes[0];
     let t_lo = 10_000_000i64; // the commands start later than the angles
@@ -112,14 +118,7 @@ fn passes_are_split_at_returns_to_the_start_pose() {
         commands,
         ..RawLog::default()
     };
-    let (log, report) = assemble(
-        Path::new("synthetic"),
-        &raw,
-        100.0,
-        &StartPoseRule::default(),
-    )
-    .unwrap();
-    println!("{report}");
+    let (log, report) = assemble_at_100_hz(&raw);
     assert_eq!(log.passes.len(), 3, "{report}");
     assert!(report
         .notes

@@ -95,20 +95,35 @@ pub fn fig1_passes(
     ];
     series.extend(pass_series(tip_paths, "pass"));
     series.push(desired_series(desired));
+    xz_figure(
+        format!("Bucket-tip paths of {} passes", tip_paths.len()),
+        series,
+        LegendPos::LowerLeft,
+        (1100, 700),
+    )
+}
+
+/// One x–z panel (m) with equal axis scales: the figures of paths and profiles.
+fn xz_figure(
+    title: String,
+    series: Vec<Series>,
+    legend: LegendPos,
+    (width, height): (u32, u32),
+) -> Figure {
     Figure {
-        title: format!("Bucket-tip paths of {} passes", tip_paths.len()),
+        title,
         panels: vec![Panel {
             title: String::new(),
             x_label: "x (m)".into(),
             y_label: "z (m)".into(),
             series,
             equal_aspect: true,
-            legend: LegendPos::LowerLeft,
+            legend,
             ..Panel::default()
         }],
         cols: 1,
-        width: 1100,
-        height: 700,
+        width,
+        height,
     }
 }
 
@@ -322,21 +337,12 @@ pub fn fig9c_average_error(
 pub fn fig_trench(profiles: &[Vec<(f64, f64)>], desired: &[(f64, f64)]) -> Figure {
     let mut series = pass_series(profiles, "cut");
     series.push(desired_series(desired));
-    Figure {
-        title: format!("Trench profile after each of {} cuts", profiles.len()),
-        panels: vec![Panel {
-            title: String::new(),
-            x_label: "x (m)".into(),
-            y_label: "z (m)".into(),
-            series,
-            equal_aspect: true,
-            legend: LegendPos::LowerRight,
-            ..Panel::default()
-        }],
-        cols: 1,
-        width: 1200,
-        height: 560,
-    }
+    xz_figure(
+        format!("Trench profile after each of {} cuts", profiles.len()),
+        series,
+        LegendPos::LowerRight,
+        (1200, 560),
+    )
 }
 
 /// One curve of a parameter sweep: `(label, one value per swept value)`; non-finite

@@ -82,12 +82,7 @@ fn control_period_all_substeps(b: divan::Bencher) {
 #[divan::bench(sample_count = 30)]
 fn whole_pass_ct(b: divan::Bencher) {
     let (m, cfg, r) = setup();
-    let sim = Simulator {
-        machine: &m,
-        reference: &r,
-        substeps: cfg.simulation.substeps,
-        sensors: cfg.sensors.clone(),
-    };
+    let sim = Simulator::of_config(&m, &r, &cfg);
     let mut ctrl = CtController::new(&r.joints, &m, &cfg.feedback).expect("controller");
     b.bench_local(|| sim.run_pass(&mut ctrl, 1, 1, None, None).expect("pass"));
 }
@@ -95,12 +90,7 @@ fn whole_pass_ct(b: divan::Bencher) {
 #[divan::bench(sample_count = 20)]
 fn whole_pass_in_soil(b: divan::Bencher) {
     let (m, cfg, r) = setup();
-    let sim = Simulator {
-        machine: &m,
-        reference: &r,
-        substeps: cfg.simulation.substeps,
-        sensors: cfg.sensors.clone(),
-    };
+    let sim = Simulator::of_config(&m, &r, &cfg);
     let soil = iterdig_soil::load_preset("sandy-clay-loam").expect("preset");
     let mut ctrl = CtController::new(&r.joints, &m, &cfg.feedback).expect("controller");
     b.bench_local(|| {

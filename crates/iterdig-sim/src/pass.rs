@@ -232,6 +232,21 @@ pub trait PassPlan {
 }
 
 impl<'a> Simulator<'a> {
+    /// The simulator of a machine file: its substeps and encoders, with `machine` (its
+    /// model, or a perturbed one) following `reference`.
+    pub fn of_config(
+        machine: &'a MachineModel,
+        reference: &'a CutReference,
+        cfg: &crate::MachineConfig,
+    ) -> Self {
+        Self {
+            machine,
+            reference,
+            substeps: cfg.simulation.substeps,
+            sensors: cfg.sensors.clone(),
+        }
+    }
+
     /// The multi-pass loop: passes 1..=`passes` of `controller`, each with the inputs
     /// `plan` gives ([`PassPlan::inputs`]), run by [`Simulator::run_pass`] (which
     /// begins the pass and ends it with the learning step), then handed to

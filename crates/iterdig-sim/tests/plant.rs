@@ -270,12 +270,7 @@ fn stiff_config_diverges_with_a_named_error() {
     let d: Vec<Joint3> = (0..n)
         .map(|i| Vector3::repeat((i as f64 * 0.7).sin()))
         .collect();
-    let sim = iterdig_sim::Simulator {
-        machine: &m,
-        reference: &cut,
-        substeps: cfg.simulation.substeps,
-        sensors: cfg.sensors.clone(),
-    };
+    let sim = iterdig_sim::Simulator::of_config(&m, &cut, &cfg);
     match sim.run_pass(&mut ctrl, 1, 1, Some(&d), None) {
         Err(e @ iterdig_sim::pass::PassError::NonFinite { .. }) => {
             let msg = e.to_string();

@@ -44,13 +44,8 @@ fn n_factors_hand_computed() {
     // 1700·9.81·0.04·N_γ + 10000·0.2·N_c + 3000·0.2·N_a + 2000·0.2·N_q + 1700·0.25·0.2·N_i
     // = 8309.65 N/m. The optimum of `fee()` is no larger than that value.
     let d = 0.2;
-    let r = fee_at(
-        &soil(1700.0, 10000.0, 3000.0, 30.0, 20.0),
-        d,
-        60.0,
-        0.5,
-        2000.0,
-    );
+    let s = soil(1700.0, 10000.0, 3000.0, 30.0, 20.0);
+    let r = fee_at(&s, d, 60.0, 0.5, 2000.0);
     assert!(r.force <= 8309.66);
 }
 
@@ -63,13 +58,8 @@ fn n_factors_hand_computed() {
 /// 1000.620 + 6928.203 + 1200.000 = 9128.823 N/m.
 #[test]
 fn rankine_passive_on_a_smooth_vertical_wall() {
-    let r = fee_at(
-        &soil(1700.0, 10000.0, 0.0, 30.0, 0.0),
-        0.2,
-        90.0,
-        0.0,
-        2000.0,
-    );
+    let s = soil(1700.0, 10000.0, 0.0, 30.0, 0.0);
+    let r = fee_at(&s, 0.2, 90.0, 0.0, 2000.0);
     assert_relative_eq!(r.force, 9128.823, epsilon = 1e-3);
     assert_relative_eq!(r.beta, deg(30.0), epsilon = 1e-6);
     assert_relative_eq!(r.n_gamma, 1.5, epsilon = 1e-9);
@@ -89,13 +79,8 @@ fn optimum_matches_brute_force() {
     let r = fee_at(&soil(1500.0, 0.0, 0.0, 30.0, 19.0), 0.2, 60.0, 0.0, 0.0);
     assert_relative_eq!(r.force, 897.173, epsilon = 0.01);
     assert_relative_eq!(r.beta, 0.52469, epsilon = 2e-4);
-    let r = fee_at(
-        &soil(1750.0, 8000.0, 2500.0, 32.0, 21.0),
-        0.15,
-        45.0,
-        0.3,
-        1000.0,
-    );
+    let s = soil(1750.0, 8000.0, 2500.0, 32.0, 21.0);
+    let r = fee_at(&s, 0.15, 45.0, 0.3, 1000.0);
     assert_relative_eq!(r.force, 3765.261, epsilon = 0.01);
     assert_relative_eq!(r.beta, 0.61977, epsilon = 2e-4);
     assert_relative_eq!(r.horizontal, r.force * deg(66.0).sin(), epsilon = 1e-9);
