@@ -2,7 +2,7 @@ mod common;
 
 use std::io;
 
-use common::{hidden_files, scratch};
+use common::{assert_entries_and_no_temp, hidden_files, scratch};
 use iterdig_io::{write_atomic, write_atomic_with, IoError};
 
 #[test]
@@ -17,8 +17,7 @@ fn success_writes_content_and_leaves_no_temp_file() {
     })
     .unwrap();
     assert_eq!(std::fs::read_to_string(&p).unwrap(), "new 42");
-    assert!(hidden_files(&dir).is_empty(), "{:?}", hidden_files(&dir));
-    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+    assert_entries_and_no_temp(&dir, 1);
 }
 
 #[test]
@@ -35,8 +34,7 @@ fn failing_writer_removes_temp_and_keeps_existing_file() {
     assert_eq!(err.path(), p.as_path());
     assert!(err.to_string().contains("simulated failure"), "{err}");
     assert_eq!(std::fs::read_to_string(&p).unwrap(), "old content\n");
-    assert!(hidden_files(&dir).is_empty(), "{:?}", hidden_files(&dir));
-    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+    assert_entries_and_no_temp(&dir, 1);
 }
 
 #[test]
@@ -45,7 +43,7 @@ fn failing_writer_creates_nothing_when_target_absent() {
     let p = dir.join("never.csv");
     write_atomic_with(&p, |_| Err(io::Error::other("no"))).unwrap_err();
     assert!(!p.exists());
-    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    assert_entries_and_no_temp(&dir, 0);
 }
 
 #[test]

@@ -91,39 +91,27 @@ fn accepts_tolerances_whitespace_crlf_and_blank_lines() {
     );
 }
 
+/// No file, no rows, no header or another header.
 #[test]
-fn rejects_empty_file() {
-    let dir = scratch("ds-empty");
-    assert_rejects(
-        &file(&dir, "e.csv", ""),
-        1,
-        "empty file: expected the header `pass,time_s,boom,stick,bucket`",
-    );
-}
-
-#[test]
-fn rejects_header_only() {
-    let dir = scratch("ds-header-only");
-    assert_rejects(&file(&dir, "h.csv", H), 2, "no data rows after the header");
-}
-
-#[test]
-fn rejects_missing_header() {
-    let dir = scratch("ds-no-header");
-    assert_rejects(
-        &file(&dir, "m.csv", "1,0,0.1,0.2,0.3\n"),
-        1,
-        "header `1,0,0.1,0.2,0.3` but expected exactly `pass,time_s,boom,stick,bucket`",
-    );
-}
-
-#[test]
-fn rejects_wrong_header() {
-    let dir = scratch("ds-bad-header");
+fn rejects_missing_or_wrong_header() {
+    let dir = scratch("ds-header");
     assert_each_rejected(
         assert_rejects,
         &dir,
         &[
+            (
+                "e.csv",
+                "",
+                1,
+                "empty file: expected the header `pass,time_s,boom,stick,bucket`",
+            ),
+            ("h.csv", H, 2, "no data rows after the header"),
+            (
+                "m.csv",
+                "1,0,0.1,0.2,0.3\n",
+                1,
+                "header `1,0,0.1,0.2,0.3` but expected exactly `pass,time_s,boom,stick,bucket`",
+            ),
             (
                 "w.csv",
                 "pass,time_s,stick,boom,bucket\n1,0,0,0,0\n",
@@ -228,9 +216,10 @@ fn rejects_non_finite_values() {
     );
 }
 
+/// Passes start at 1, are consecutive and never go back.
 #[test]
-fn rejects_pass_not_starting_at_one() {
-    let dir = scratch("ds-pass-start");
+fn rejects_bad_pass_numbers() {
+    let dir = scratch("ds-pass");
     assert_each_rejected(
         assert_rejects,
         &dir,
@@ -247,37 +236,19 @@ fn rejects_pass_not_starting_at_one() {
                 2,
                 "pass = 2 but the first pass must be 1",
             ),
+            (
+                "s.csv",
+                &format!("{H}1,0,1,2,3\n1,0.01,1,2,3\n3,0,1,2,3\n"),
+                4,
+                "pass = 3 after pass 1: passes must be consecutive (pass 2 is missing)",
+            ),
+            (
+                "b.csv",
+                &format!("{H}1,0,1,2,3\n2,0,1,2,3\n1,0.01,1,2,3\n"),
+                4,
+                "pass = 1 after pass 2: pass numbers must not go backwards",
+            ),
         ],
-    );
-}
-
-#[test]
-fn rejects_skipping_pass() {
-    let dir = scratch("ds-pass-skip");
-    let p = file(
-        &dir,
-        "s.csv",
-        &format!("{H}1,0,1,2,3\n1,0.01,1,2,3\n3,0,1,2,3\n"),
-    );
-    assert_rejects(
-        &p,
-        4,
-        "pass = 3 after pass 1: passes must be consecutive (pass 2 is missing)",
-    );
-}
-
-#[test]
-fn rejects_pass_going_backwards() {
-    let dir = scratch("ds-pass-back");
-    let p = file(
-        &dir,
-        "b.csv",
-        &format!("{H}1,0,1,2,3\n2,0,1,2,3\n1,0.01,1,2,3\n"),
-    );
-    assert_rejects(
-        &p,
-        4,
-        "pass = 1 after pass 2: pass numbers must not go backwards",
     );
 }
 

@@ -106,7 +106,7 @@ fn any_column_order_and_unknown_columns_are_accepted() {
 }
 
 #[test]
-fn rejects_missing_required_column() {
+fn rejects_missing_incomplete_or_repeated_columns() {
     let dir = scratch("log-missing");
     assert_each_rejected(
         assert_rejects,
@@ -115,17 +115,6 @@ fn rejects_missing_required_column() {
             ("m.csv", "pass,time_s,q_boom,q_stick,q_bucket,u_boom,u_bucket\n1,0,0,0,0,0,0\n", 1, "missing required column(s) `u_stick` (required, any order: `pass,time_s,q_boom,q_stick,q_bucket,u_boom,u_stick,u_bucket`)"),
             ("e.csv", "", 1, "empty file: expected the header `pass,time_s,q_boom"),
             ("h.csv", REQ, 2, "no data rows after the header"),
-        ],
-    );
-}
-
-#[test]
-fn rejects_incomplete_optional_group_and_duplicates() {
-    let dir = scratch("log-groups");
-    assert_each_rejected(
-        assert_rejects,
-        &dir,
-        &[
             ("g.csv", "pass,time_s,q_boom,q_stick,q_bucket,u_boom,u_stick,u_bucket,qd_boom,qd_bucket\n1,0,0,0,0,0,0,0,0,0\n", 1, "incomplete optional columns: `qd_boom`, `qd_bucket` present but `qd_stick` missing (give all of `qd_boom,qd_stick,qd_bucket` or none)"),
             ("d.csv", "pass,time_s,q_boom,q_stick,q_bucket,u_boom,u_stick,u_bucket,q_boom\n1,0,0,0,0,0,0,0,0\n", 1, "column `q_boom` appears twice (columns 3 and 9)"),
         ],
@@ -133,8 +122,8 @@ fn rejects_incomplete_optional_group_and_duplicates() {
 }
 
 #[test]
-fn rejects_bad_rows_with_line_numbers() {
-    let dir = scratch("log-rows");
+fn rejects_bad_rows_and_applies_the_dataset_pass_and_time_rules() {
+    let dir = scratch("log-clock");
     assert_each_rejected(
         assert_rejects,
         &dir,
@@ -143,17 +132,6 @@ fn rejects_bad_rows_with_line_numbers() {
             ("n.csv", &format!("{REQ}1,0,0,zero,0,0,0,0\n"), 2, "q_stick = `zero` is not a number"),
             ("f.csv", &format!("{REQ}1,0,0,0,0,0,0,inf\n"), 2, "u_bucket = inf is not finite"),
             ("qd.csv", "pass,time_s,q_boom,q_stick,q_bucket,qd_boom,qd_stick,qd_bucket,u_boom,u_stick,u_bucket\n1,0,0,0,0,0,NaN,0,0,0,0\n", 2, "qd_stick = NaN is not finite"),
-        ],
-    );
-}
-
-#[test]
-fn applies_the_dataset_pass_and_time_rules() {
-    let dir = scratch("log-clock");
-    assert_each_rejected(
-        assert_rejects,
-        &dir,
-        &[
             (
                 "a.csv",
                 &format!("{REQ}2,0,0,0,0,0,0,0\n"),

@@ -23,6 +23,11 @@ fn entries(dir: &std::path::Path) -> Vec<String> {
     v
 }
 
+/// The text of the file at `p`.
+fn text(p: &std::path::Path) -> String {
+    std::fs::read_to_string(p).unwrap()
+}
+
 #[test]
 fn a_new_target_appears_complete_in_one_rename() {
     let root = scratch("st-new");
@@ -33,10 +38,7 @@ fn a_new_target_appears_complete_in_one_rename() {
     assert!(!out.exists(), "nothing visible before commit");
     let files = st.commit().unwrap();
     assert_eq!(files, [out.join("a.json"), out.join("figures/f.png")]);
-    assert_eq!(
-        std::fs::read_to_string(out.join("figures/f.png")).unwrap(),
-        "png"
-    );
+    assert_eq!(text(&out.join("figures/f.png")), "png");
     assert_eq!(entries(&root), ["out"], "no staging folder left");
 }
 
@@ -50,13 +52,10 @@ fn an_existing_target_keeps_other_files_and_gets_every_new_one() {
     let st = Staging::begin(&out).unwrap();
     write(&st, "a.json", "new");
     write(&st, "figures/f.png", "png");
-    assert_eq!(std::fs::read_to_string(out.join("a.json")).unwrap(), "old");
+    assert_eq!(text(&out.join("a.json")), "old");
     st.commit().unwrap();
-    assert_eq!(std::fs::read_to_string(out.join("a.json")).unwrap(), "new");
-    assert_eq!(
-        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
-        "mine"
-    );
+    assert_eq!(text(&out.join("a.json")), "new");
+    assert_eq!(text(&out.join("notes.txt")), "mine");
     assert_eq!(entries(&root), ["out"]);
 }
 
@@ -76,11 +75,7 @@ fn an_obstacle_fails_before_anything_moves() {
             .contains("is a folder where an output file goes"),
         "{err}"
     );
-    assert_eq!(
-        std::fs::read_to_string(out.join("a.json")).unwrap(),
-        "old",
-        "untouched"
-    );
+    assert_eq!(text(&out.join("a.json")), "old", "untouched");
     assert_eq!(entries(&root), ["out"], "staging removed on failure");
 }
 
@@ -146,15 +141,9 @@ fn an_existing_target_is_swapped_whole_with_the_users_files_carried_over() {
         dir_before,
         "the folder was swapped, not edited"
     );
-    assert_eq!(std::fs::read_to_string(out.join("a.json")).unwrap(), "new");
-    assert_eq!(
-        std::fs::read_to_string(out.join("figures/f.png")).unwrap(),
-        "png"
-    );
-    assert_eq!(
-        std::fs::read_to_string(out.join("figures/keep.txt")).unwrap(),
-        "k"
-    );
+    assert_eq!(text(&out.join("a.json")), "new");
+    assert_eq!(text(&out.join("figures/f.png")), "png");
+    assert_eq!(text(&out.join("figures/keep.txt")), "k");
     assert_eq!(inode(&out.join("mine/deep/data.csv")), data_before);
     assert_eq!(
         std::fs::read_link(out.join("link")).unwrap(),
@@ -175,10 +164,7 @@ fn an_interrupted_swap_is_undone_by_the_next_run() {
     std::fs::create_dir(root.join(format!(".out.staging-{dead}-2"))).unwrap();
     let out = root.join("out");
     let st = Staging::begin(&out).unwrap();
-    assert_eq!(
-        std::fs::read_to_string(out.join("a.json")).unwrap(),
-        "previous"
-    );
+    assert_eq!(text(&out.join("a.json")), "previous");
     drop(st);
     assert_eq!(entries(&root), ["out"]);
 }

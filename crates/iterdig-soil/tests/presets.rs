@@ -36,14 +36,21 @@ fn base() -> String {
     SoilPreset::text("sandy-clay-loam").unwrap().to_string()
 }
 
+/// The default preset with `from` replaced by `to`, and the (1-based) line that
+/// starts with `marker`.
+fn edited(from: &str, to: &str, marker: &str) -> (String, usize) {
+    let text = base().replace(from, to);
+    let line = text.lines().position(|l| l.starts_with(marker)).unwrap() + 1;
+    (text, line)
+}
+
 #[test]
 fn unknown_key_is_reported_with_line() {
-    let text = base().replace("cohesion = 8000.0", "cohesion = 8000.0\nfriction = 3.0");
-    let line = text
-        .lines()
-        .position(|l| l.starts_with("friction"))
-        .unwrap()
-        + 1;
+    let (text, line) = edited(
+        "cohesion = 8000.0",
+        "cohesion = 8000.0\nfriction = 3.0",
+        "friction",
+    );
     let e = parse_soil(&text, "my.toml").unwrap_err();
     let msg = e.to_string();
     match e {
@@ -55,12 +62,7 @@ fn unknown_key_is_reported_with_line() {
 
 #[test]
 fn nonphysical_phi_is_rejected_with_key_value_range() {
-    let text = base().replace("phi_deg = 32.0", "phi_deg = 75.0");
-    let line = text
-        .lines()
-        .position(|l| l.starts_with("phi_deg = 75"))
-        .unwrap()
-        + 1;
+    let (text, line) = edited("phi_deg = 32.0", "phi_deg = 75.0", "phi_deg = 75");
     let e = parse_soil(&text, "my.toml").unwrap_err();
     let msg = e.to_string();
     match &e {

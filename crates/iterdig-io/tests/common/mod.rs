@@ -65,3 +65,9 @@ pub fn assert_each_rejected(
         check(&file(dir, name, text), line, reason);
     }
 }
+
+/// Asserts that `dir` holds `n` entries and no hidden (temporary) file.
+pub fn assert_entries_and_no_temp(dir: &Path, n: usize) {
+    assert!(hidden_files(dir).is_empty(), "{:?}", hidden_files(dir));
+    assert_eq!(std::fs::read_dir(dir).unwrap().count(), n);
+}
