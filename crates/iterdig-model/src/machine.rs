@@ -103,7 +103,10 @@ impl MachineModel {
     ///    held over [t_i, t_{i+1}] is the one for which the chamber equations
     ///    ṗ = β/V·(Q(x̄_i, p) ∓ A·ẋ) (explicit Euler in `INVERSE_SUBSTEPS` substeps, ẋ and
     ///    l interpolated) bring p_A·A_A − p_B·A_B to F_{i+1} at t_{i+1} (bisection on
-    ///    [−1, 1]; the end force grows with the opening). x̄_i approximates the spool
+    ///    [−1, 1]; the end force grows with the opening; the bisection's decisions are
+    ///    found with ≈ 6 instead of 42 inverse simulations of the period by a
+    ///    warm-started secant, the same number to the last bit: `SpoolRoot` in the
+    ///    source). x̄_i approximates the spool
     ///    trajectory the motion needs at mid-period, x_v*(t_i + dt/2);
     /// 2. **spool lag** τ_v ẋ_v = u − x_v, inverted in continuous time,
     ///    u* = x_v* + τ_v·ẋ_v*, and sampled at mid-period so that the zero-order hold
@@ -152,19 +155,27 @@ impl MachineModel {
             // Stage 1: the held spool opening x̄_i of every period [t_i, t_{i+1}],
             // i = 0..n−1 (the last period is the one at rest after the pass).
             let mut spool = Vec::with_capacity(n);
+            let mut root = SpoolRoot::default();
+            let kb = h * hy.bulk_modulus;
             for i in 0..n {
                 let (l0, v0, _) = geo[i];
                 let (l1, v1, f1) = geo[i + 1];
-                // Chamber pressures after the period for a held opening x.
+                // The pose-only terms of the substeps (they do not depend on the
+                // opening): β·h/V of each chamber and the piston flows A·ẋ.
+                let sub: [[f64; 4]; INVERSE_SUBSTEPS] = std::array::from_fn(|k| {
+                    let w = (k as f64 + 0.5) / INVERSE_SUBSTEPS as f64;
+                    let (l, v) = (l0 + w * (l1 - l0), v0 + w * (v1 - v0));
+                    let (va, vb) = c.volumes(l);
+                    [kb / va, c.area_cap * v, kb / vb, c.area_rod * v]
+                });
+                // Chamber pressures after the period for a held opening x (explicit
+                // Euler, the same operations as ṗ = β/V·(Q ∓ A·ẋ) written out).
                 let step = |x: f64| {
                     let (mut a, mut b) = (pa, pb);
-                    for k in 0..INVERSE_SUBSTEPS {
-                        let w = (k as f64 + 0.5) / INVERSE_SUBSTEPS as f64;
-                        let (l, v) = (l0 + w * (l1 - l0), v0 + w * (v1 - v0));
-                        let (va, vb) = c.volumes(l);
+                    for [ka, qa_piston, kb, qb_piston] in sub {
                         let (qa, qb) = c.valve_flows(x, a, b, hy);
-                        a += h * hy.bulk_modulus / va * (qa - c.area_cap * v);
-                        b += h * hy.bulk_modulus / vb * (qb + c.area_rod * v);
+                        a += ka * (qa - qa_piston);
+                        b += kb * (qb + qb_piston);
                     }
                     (a, b)
                 };
@@ -172,22 +183,7 @@ impl MachineModel {
                     let (a, b) = step(x);
                     a * c.area_cap - b * c.area_rod - f1
                 };
-                let x = if net(1.0) <= 0.0 {
-                    1.0
-                } else if net(-1.0) >= 0.0 {
-                    -1.0
-                } else {
-                    let (mut lo, mut hi) = (-1.0f64, 1.0f64);
-                    for _ in 0..40 {
-                        let mid = 0.5 * (lo + hi);
-                        if net(mid) > 0.0 {
-                            hi = mid;
-                        } else {
-                            lo = mid;
-                        }
-                    }
-                    0.5 * (lo + hi)
-                };
+                let x = root.solve(net);
                 (pa, pb) = step(x);
                 spool.push(x);
             }
@@ -206,6 +202,177 @@ impl MachineModel {
             }
         }
         out
+    }
+}
+
+/// The held opening x̄ of one period as [`MachineModel::dynamic_inverse`] defines it,
+/// computed with far fewer evaluations of `net` (each is an inverse simulation of the
+/// period's chambers) but bit for bit the same number.
+///
+/// **Definition.** x̄ = 1 if net(1) ≤ 0 (the supply cannot reach the force), else
+/// x̄ = −1 if net(−1) ≥ 0, else plain bisection from (lo, hi) = (−1, 1): 40 times
+/// m = (lo + hi)/2, hi = m if net(m) > 0 else lo = m; x̄ = (lo + hi)/2. The result is
+/// fixed by the signs of `net` at the two ends and the 40 midpoints alone.
+///
+/// **Derivation of the shortcut.** The end force grows with the opening, so `net` is
+/// non-decreasing: if net(a) ≤ 0 at an evaluated a, then net(m) ≤ 0 for every m ≤ a;
+/// if net(b) > 0, then net(m) > 0 for every m ≥ b (in particular net(1) > 0); and if
+/// net(a) < 0, then net(−1) < 0. With the tightest such a < b known, a midpoint outside
+/// the open interval (a, b) has a known sign and needs no evaluation, one inside is
+/// evaluated (and tightens a or b), and an end is evaluated only if no evaluation has
+/// settled it. The decisions, hence the result, are those of the definition however a
+/// and b were found. They are found by a secant iteration warm-started from the
+/// previous period's root and slope (the spool moves little in one period), kept inside
+/// (a, b) (a step that leaves it is replaced by (a + b)/2, or settles the end it heads
+/// for), which converges superlinearly on this smooth, monotone function; one or two
+/// points `DELTA` either side of the converged estimate then close the bracket to
+/// ≈ 2^−41, narrower than the bisection's last intervals (2^−39), so that at most one
+/// or two midpoints fall inside. 5.7 evaluations per period on average over a sweep site
+/// (callgrind call counts) instead of 42.
+///
+/// Monotonicity is of the exact function; the computed one is monotone except within
+/// its rounding noise next to the root (a few ulps of the pressures, ≈ 1e-15 in x at
+/// this slope), where the points are decided by evaluation as in the definition. The
+/// result is compared bit for bit with the definition along the default cut, at twice
+/// its speed (saturation), on noisy records and on machines with another valve gain,
+/// dead band and bulk modulus (tests/inverse.rs), and the golden outputs do not move.
+#[derive(Clone, Copy, Debug, Default)]
+struct SpoolRoot {
+    /// Root and secant slope of the previous period (the warm start), if any.
+    last: Option<(f64, f64)>,
+}
+
+/// `net` and what its evaluations so far have established (see [`SpoolRoot`]).
+struct Bracket<F> {
+    net: F,
+    /// Largest evaluated x with net(x) ≤ 0 (−1 before any).
+    a: f64,
+    /// Smallest evaluated x with net(x) > 0 (1 before any).
+    b: f64,
+    /// Some evaluated x has net(x) > 0, so net(1) > 0.
+    top_open: bool,
+    /// Some evaluated x has net(x) < 0, so net(−1) < 0.
+    bottom_open: bool,
+}
+
+impl<F: Fn(f64) -> f64> Bracket<F> {
+    fn eval(&mut self, x: f64) -> f64 {
+        let f = (self.net)(x);
+        if f > 0.0 {
+            self.b = self.b.min(x);
+            self.top_open = true;
+        } else {
+            self.a = self.a.max(x);
+        }
+        if f < 0.0 {
+            self.bottom_open = true;
+        }
+        f
+    }
+
+    /// The definition's first two cases, evaluating an end only if no evaluation has
+    /// settled it: `Some(±1)` when the opening saturates.
+    fn saturated(&mut self) -> Option<f64> {
+        if !self.top_open && self.eval(1.0) <= 0.0 {
+            return Some(1.0);
+        }
+        if !self.bottom_open && self.eval(-1.0) >= 0.0 {
+            return Some(-1.0);
+        }
+        None
+    }
+}
+
+impl SpoolRoot {
+    /// Half width of the closing bracket around the secant's estimate (2^−42).
+    const DELTA: f64 = 2.2737367544323206e-13;
+    /// Secant steps at most before closing the bracket.
+    const SECANT_STEPS: usize = 8;
+
+    fn solve(&mut self, net: impl Fn(f64) -> f64) -> f64 {
+        let mut k = Bracket {
+            net,
+            a: -1.0,
+            b: 1.0,
+            top_open: false,
+            bottom_open: false,
+        };
+        let (x, slope) = match Self::secant(&mut k, self.last) {
+            Err(saturated) => (saturated, f64::NAN),
+            Ok(slope) => match k.saturated() {
+                Some(x) => (x, f64::NAN),
+                None => (Self::bisection(&mut k), slope),
+            },
+        };
+        self.last = Some((x, slope));
+        x
+    }
+
+    /// Narrows `k` around the root by the safeguarded secant iteration and the closing
+    /// points; `Ok(slope)` (the last secant slope) or `Err(±1)` if an end it headed
+    /// for turned out saturated.
+    fn secant<F: Fn(f64) -> f64>(k: &mut Bracket<F>, last: Option<(f64, f64)>) -> Result<f64, f64> {
+        let (x0, s0) = match last {
+            Some((x, s)) => (x.clamp(-0.999, 0.999), s),
+            None => (0.0, f64::NAN),
+        };
+        let f0 = k.eval(x0);
+        let mut x1 = x0 - f0 / s0;
+        if !(x1 > k.a && x1 < k.b) || x1 == x0 {
+            x1 = if f0 > 0.0 { x0 - 1e-3 } else { x0 + 1e-3 };
+        }
+        let (mut xp, mut fp) = (x0, f0);
+        let (mut xc, mut fc) = (x1, k.eval(x1));
+        let mut slope = f64::NAN;
+        let mut estimate = xc;
+        for _ in 0..Self::SECANT_STEPS {
+            slope = (fc - fp) / (xc - xp);
+            let mut x = xc - fc / slope;
+            if !(x > k.a && x < k.b) {
+                // Heading for an end: settle the ends first, then bisect the bracket.
+                if x >= k.b && !k.top_open || x <= k.a && !k.bottom_open {
+                    if let Some(end) = k.saturated() {
+                        return Err(end);
+                    }
+                }
+                x = 0.5 * (k.a + k.b);
+            }
+            estimate = x;
+            if (x - xc).abs() < 0.5 * Self::DELTA || k.b - k.a <= 2.0 * Self::DELTA {
+                break;
+            }
+            (xp, fp) = (xc, fc);
+            xc = x;
+            fc = k.eval(xc);
+        }
+        if estimate - Self::DELTA > k.a {
+            k.eval(estimate - Self::DELTA);
+        }
+        if estimate + Self::DELTA < k.b {
+            k.eval(estimate + Self::DELTA);
+        }
+        Ok(slope)
+    }
+
+    /// The definition's bisection, evaluating only the midpoints inside (a, b).
+    fn bisection<F: Fn(f64) -> f64>(k: &mut Bracket<F>) -> f64 {
+        let (mut lo, mut hi) = (-1.0f64, 1.0f64);
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            let positive = if mid <= k.a {
+                false
+            } else if mid >= k.b {
+                true
+            } else {
+                k.eval(mid) > 0.0
+            };
+            if positive {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        0.5 * (lo + hi)
     }
 }
 

@@ -13,8 +13,8 @@
 //!   smoothing method" (Sec. IV of the paper): [`moving_average_centered`].
 //!
 //! All functions take a slice of samples taken every `dt` seconds and return vectors of
-//! the same length. None allocates anything but its output vectors; all are O(N·h) or
-//! better.
+//! the same length. None allocates anything but its output vectors and, for the
+//! Savitzky–Golay fit, one table of window weights; all are O(N·h·order) or better.
 //!
 //! ## Centred moving average
 //! `y_i = (1/(2r+1)) Σ_{j=-r..r} x_{i+j}` with `r = min(h, i, N−1−i)`: the window shrinks
@@ -74,7 +74,7 @@
 //! exact for quadratics.
 
 /// Largest polynomial order accepted by [`savgol_smooth_diff`] (higher orders are of no
-/// use for smoothing, and the fixed bound keeps the function free of heap scratch space).
+/// use for smoothing, and the fixed bound keeps the per-window coefficients in arrays).
 pub const SAVGOL_MAX_ORDER: usize = 10;
 
 /// A smoothed signal and its first and second time derivatives, all sampled like the
@@ -166,7 +166,17 @@ fn gram_values(i: f64, m: usize, n: usize, out: &mut [f64; SAVGOL_MAX_ORDER + 1]
 /// Signals shorter than the window are handled by shrinking it to the largest odd
 /// window that fits (`h' = (N−1)/2`, `order' = min(order, 2h')`).
 ///
-/// Cost O(N·h·order), no scratch allocation.
+/// **How it is computed.** The Gram values `P_k(j)`, `j = −m..m`, `k ≤ n`, depend only
+/// on `(m, n)`, not on the sample: they are tabulated once per call (a table of
+/// `(2m+1)·(n+1)` numbers, by the recurrence of the module doc) instead of being
+/// re-derived, with their divisions, for every tap of every window. Each window's
+/// projection is then `a_k = Σ_j P_k(j)·x_{s+j}`, summed in the same order `j = −m..m`
+/// from 0, with the same products, so the result is bit-for-bit the one of the
+/// per-window recurrence (test `savgol_table_matches_per_window_recurrence_bitwise`).
+/// (Folding the projection and the evaluation into one convolution weight per tap,
+/// `y_i = Σ_j w_j·x_{i+j}`, is cheaper still but rounds differently, docs/speed.md.)
+///
+/// Cost O(N·h·order); the only scratch allocation is that table.
 ///
 /// # Panics
 /// If `dt` is not finite and positive, if `order > 2·half_width` (the fit would be
@@ -203,10 +213,18 @@ pub fn savgol_smooth_diff(x: &[f64], dt: f64, half_width: usize, order: usize) -
     for (k, c) in norm.iter_mut().enumerate().take(n + 1) {
         *c = gram_norm_inv(m, k);
     }
+    // table[k·w + j] = P_k(j − m): one row of window weights per Gram polynomial.
+    let mut table = vec![0.0; (n + 1) * w];
+    let mut pk = [0.0; SAVGOL_MAX_ORDER + 1];
+    for j in 0..w {
+        gram_values(j as f64 - m as f64, m, n, &mut pk);
+        for k in 0..=n {
+            table[k * w + j] = pk[k];
+        }
+    }
     let mut basis = [[0.0; 3]; SAVGOL_MAX_ORDER + 1];
     let mut centre = [[0.0; 3]; SAVGOL_MAX_ORDER + 1];
     gram_at(0.0, m, n, &mut centre);
-    let mut pk = [0.0; SAVGOL_MAX_ORDER + 1];
     let inv_dt = 1.0 / dt;
     let inv_dt2 = inv_dt * inv_dt;
 
@@ -219,13 +237,14 @@ pub fn savgol_smooth_diff(x: &[f64], dt: f64, half_width: usize, order: usize) -
         } else {
             (i - m, 0.0)
         };
-        // Gram projection coefficients a_k of the window.
+        // Gram projection coefficients a_k of the window, each summed over j in order.
+        let window = &x[start..start + w];
         let mut a = [0.0; SAVGOL_MAX_ORDER + 1];
-        for (j, &xj) in x[start..start + w].iter().enumerate() {
-            gram_values(j as f64 - m as f64, m, n, &mut pk);
-            for k in 0..=n {
-                a[k] += pk[k] * xj;
-            }
+        for (ak, row) in a.iter_mut().zip(table.chunks_exact(w)) {
+            *ak = row
+                .iter()
+                .zip(window)
+                .fold(0.0, |acc, (p, xj)| acc + p * xj);
         }
         let eval = if t == 0.0 {
             &centre
@@ -576,6 +595,103 @@ mod tests {
                     sd.second[i],
                     ddp(t)
                 );
+            }
+        }
+    }
+
+    /// The straightforward per-window fit (the implementation before the Gram table):
+    /// every tap's `P_k(j)` re-derived by the recurrence inside every window.
+    fn savgol_per_window_oracle(x: &[f64], dt: f64, half_width: usize, order: usize) -> SmoothDiff {
+        let len = x.len();
+        let mut out = SmoothDiff {
+            value: Vec::new(),
+            first: Vec::new(),
+            second: Vec::new(),
+        };
+        if len == 0 {
+            return out;
+        }
+        let m = half_width.min((len - 1) / 2);
+        let n = order.min(2 * m);
+        let w = 2 * m + 1;
+        let mut norm = [0.0; SAVGOL_MAX_ORDER + 1];
+        for (k, c) in norm.iter_mut().enumerate().take(n + 1) {
+            *c = gram_norm_inv(m, k);
+        }
+        let mut basis = [[0.0; 3]; SAVGOL_MAX_ORDER + 1];
+        let mut centre = [[0.0; 3]; SAVGOL_MAX_ORDER + 1];
+        gram_at(0.0, m, n, &mut centre);
+        let mut pk = [0.0; SAVGOL_MAX_ORDER + 1];
+        let (inv_dt, inv_dt2) = (1.0 / dt, 1.0 / (dt * dt));
+        for i in 0..len {
+            let (start, t) = if i < m {
+                (0, i as f64 - m as f64)
+            } else if i + m >= len {
+                (len - w, (i + w - len) as f64 - m as f64)
+            } else {
+                (i - m, 0.0)
+            };
+            let mut a = [0.0; SAVGOL_MAX_ORDER + 1];
+            for (j, &xj) in x[start..start + w].iter().enumerate() {
+                gram_values(j as f64 - m as f64, m, n, &mut pk);
+                for k in 0..=n {
+                    a[k] += pk[k] * xj;
+                }
+            }
+            let eval = if t == 0.0 {
+                &centre
+            } else {
+                gram_at(t, m, n, &mut basis);
+                &basis
+            };
+            let (mut v, mut d1, mut d2) = (0.0, 0.0, 0.0);
+            for k in 0..=n {
+                let ak = a[k] * norm[k];
+                v += ak * eval[k][0];
+                d1 += ak * eval[k][1];
+                d2 += ak * eval[k][2];
+            }
+            out.value.push(v);
+            out.first.push(d1 * inv_dt);
+            out.second.push(d2 * inv_dt2);
+        }
+        out
+    }
+
+    #[test]
+    fn savgol_table_matches_per_window_recurrence_bitwise() {
+        let mut rng = Noise(11);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for len in [0, 1, 2, 5, 9, 40, 41, 42, 300] {
+            // Encoder-like signals: a slow motion plus quantised noise, and signed zeros.
+            let x: Vec<f64> = (0..len)
+                .map(|i| {
+                    let t = i as f64 * 0.01;
+                    0.4 * (1.3 * t).sin() - 0.2 * t + (rng.normal() * 1e-4 * 1e4).round() * 1e-4
+                })
+                .collect();
+            let mut z = vec![0.0; len];
+            z.iter_mut().step_by(2).for_each(|v| *v = -0.0);
+            for (h, order) in [(10, 3), (20, 3), (20, 5), (1, 2), (3, 0), (12, 10), (2, 1)] {
+                for sig in [&x, &z] {
+                    let got = savgol_smooth_diff(sig, 0.01, h, order);
+                    let want = savgol_per_window_oracle(sig, 0.01, h, order);
+                    assert_eq!(
+                        bits(&got.value),
+                        bits(&want.value),
+                        "value, N {len} h{h} o{order}"
+                    );
+                    assert_eq!(
+                        bits(&got.first),
+                        bits(&want.first),
+                        "first, N {len} h{h} o{order}"
+                    );
+                    assert_eq!(
+                        bits(&got.second),
+                        bits(&want.second),
+                        "second, N {len} h{h} o{order}"
+                    );
+                }
             }
         }
     }

@@ -11,8 +11,9 @@
 
 mod common;
 
+use iterdig_model::dynamics::rnea;
 use iterdig_model::path::{cut_reference, CutPathParams};
-use iterdig_model::{InverseModel, Joint3, JointTrajectory};
+use iterdig_model::{InverseModel, Joint3, JointTrajectory, MachineModel};
 
 /// Fraction of a signal's power (mean removed) above `f0` Hz, by a plain DFT.
 fn power_above(x: &[f64], dt: f64, f0: f64) -> f64 {
@@ -133,4 +134,212 @@ fn f_of_a_pose_held_at_rest_is_zero() {
     for u in m.inverse(&r) {
         assert!(u.amax() < 1e-9, "{u:?}");
     }
+}
+
+/// The dynamic inverse as first written (before the bracketed bisection and the
+/// precomputed substep terms of `MachineModel::dynamic_inverse`): every period's
+/// opening by 40 plain bisection steps on [−1, 1], every substep's geometry recomputed.
+/// Kept as the oracle the fast version must match bit for bit.
+fn dynamic_inverse_oracle(m: &MachineModel, traj: &JointTrajectory) -> Vec<Joint3> {
+    const SUBSTEPS: usize = 4;
+    let n = traj.len();
+    let mut out = vec![Joint3::zeros(); n];
+    if n == 0 {
+        return out;
+    }
+    let hy = &m.actuators.hydraulics;
+    let tau: Vec<Joint3> = (0..n)
+        .map(|i| rnea(&m.arm, &traj.q[i], &traj.qd[i], &traj.qdd[i]))
+        .collect();
+    let h = traj.dt / SUBSTEPS as f64;
+    let lead = hy.valve_time_constant / (2.0 * traj.dt);
+    for j in 0..3 {
+        let c = &m.actuators.cylinders[j];
+        let mut geo: Vec<(f64, f64, f64)> = (0..n)
+            .map(|i| {
+                let (l, arm) = c.length_and_arm(traj.q[i][j]);
+                let xd = arm * traj.qd[i][j];
+                (l, xd, tau[i][j] / arm + c.friction(xd))
+            })
+            .collect();
+        let (l_end, _, f_end) = geo[n - 1];
+        geo.push((l_end, 0.0, f_end));
+        let (mut pa, mut pb) = c.hold_pressures(geo[0].2, hy);
+        let mut spool = Vec::with_capacity(n);
+        for i in 0..n {
+            let (l0, v0, _) = geo[i];
+            let (l1, v1, f1) = geo[i + 1];
+            let step = |x: f64| {
+                let (mut a, mut b) = (pa, pb);
+                for k in 0..SUBSTEPS {
+                    let w = (k as f64 + 0.5) / SUBSTEPS as f64;
+                    let (l, v) = (l0 + w * (l1 - l0), v0 + w * (v1 - v0));
+                    let (va, vb) = c.volumes(l);
+                    let (qa, qb) = c.valve_flows(x, a, b, hy);
+                    a += h * hy.bulk_modulus / va * (qa - c.area_cap * v);
+                    b += h * hy.bulk_modulus / vb * (qb + c.area_rod * v);
+                }
+                (a, b)
+            };
+            let net = |x: f64| {
+                let (a, b) = step(x);
+                a * c.area_cap - b * c.area_rod - f1
+            };
+            let x = if net(1.0) <= 0.0 {
+                1.0
+            } else if net(-1.0) >= 0.0 {
+                -1.0
+            } else {
+                let (mut lo, mut hi) = (-1.0f64, 1.0f64);
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    if net(mid) > 0.0 {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                0.5 * (lo + hi)
+            };
+            (pa, pb) = step(x);
+            spool.push(x);
+        }
+        let at = |i: isize| -> f64 {
+            if i < 0 || i as usize >= n {
+                0.0
+            } else {
+                spool[i as usize]
+            }
+        };
+        for (i, o) in out.iter_mut().enumerate() {
+            let k = i as isize;
+            let u = at(k) + lead * (at(k + 1) - at(k - 1));
+            o[j] = c.command_sign() * u.clamp(-1.0, 1.0);
+        }
+    }
+    out
+}
+
+/// Motion of a record as the DLC and the extraction (11) see it: the positions plus
+/// encoder-like noise (σ = 1e-4 rad, quantised to 3.835e-4 rad), smoothed and
+/// differentiated at rest (Savitzky–Golay, half width 20, `order`).
+fn noisy_record(r: &JointTrajectory, seed: u64, order: usize) -> JointTrajectory {
+    use iterdig_model::signal::{smooth_derivatives_at_rest, DiffSettings};
+    let mut s = seed;
+    let mut uniform = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let n = r.len();
+    let mut t = JointTrajectory {
+        dt: r.dt,
+        q: vec![Joint3::zeros(); n],
+        qd: vec![Joint3::zeros(); n],
+        qdd: vec![Joint3::zeros(); n],
+    };
+    let diff = DiffSettings {
+        half_width: 20,
+        order,
+    };
+    for j in 0..3 {
+        let y: Vec<f64> =
+            r.q.iter()
+                .map(|q| {
+                    let noise = 1e-4 * (uniform() + uniform() + uniform() - 1.5) * 2.0;
+                    ((q[j] + noise) / 3.835e-4).round() * 3.835e-4
+                })
+                .collect();
+        let sd = smooth_derivatives_at_rest(&y, r.dt, &diff);
+        for i in 0..n {
+            t.q[i][j] = sd.value[i];
+            t.qd[i][j] = sd.first[i];
+            t.qdd[i][j] = sd.second[i];
+        }
+    }
+    t
+}
+
+/// The fast dynamic inverse equals the plain-bisection oracle to the last bit: on the
+/// default cut, on the same cut twice as fast (the boom saturates: the net(±1) ends),
+/// on noisy records (the F·y of the DLC and of the extraction), on a jerk step, and on
+/// machines whose valve gain, dead band and bulk modulus differ from the PC05's.
+#[test]
+fn fast_dynamic_inverse_matches_plain_bisection_bitwise() {
+    let base = common::machine();
+    let v: toml::Value = toml::from_str(common::PC05).unwrap();
+    let path: CutPathParams = v["path"].clone().try_into().unwrap();
+    let r = cut_reference(&base.arm, &path).unwrap().joints;
+    let fast = JointTrajectory {
+        dt: r.dt / 2.0,
+        q: r.q.clone(),
+        qd: r.qd.iter().map(|v| v * 2.0).collect(),
+        qdd: r.qdd.iter().map(|v| v * 4.0).collect(),
+    };
+    let mut trajs = vec![
+        ("cut", r.clone()),
+        ("cut at 2x speed", fast),
+        ("record, cubic", noisy_record(&r, 1, 3)),
+        ("record, quintic", noisy_record(&r, 2, 5)),
+    ];
+    let n = 251;
+    let q0 = Joint3::new(0.037, -1.216, -0.953);
+    let mut jerk = JointTrajectory {
+        dt: 0.01,
+        q: vec![q0; n],
+        qd: vec![Joint3::zeros(); n],
+        qdd: vec![Joint3::zeros(); n],
+    };
+    for i in 0..n {
+        let s = (i as f64 * 0.01 - 1.0).max(0.0);
+        for j in 0..3 {
+            jerk.q[i][j] += 0.5 * s * s * s / 6.0;
+            jerk.qd[i][j] = 0.5 * s * s / 2.0;
+            jerk.qdd[i][j] = 0.5 * s;
+        }
+    }
+    trajs.push(("jerk step", jerk));
+    let mut machines = vec![("pc05", base.clone())];
+    for (name, f) in [
+        ("valve gain x0.5", 0.5),
+        ("valve gain x2", 2.0),
+        ("dead band 0.05", 0.05),
+        ("bulk modulus x0.3", 0.3),
+        ("bulk modulus x3", 3.0),
+    ] {
+        let mut m = base.clone();
+        for c in &mut m.actuators.cylinders {
+            match name {
+                n if n.starts_with("valve") => c.valve_gain *= f,
+                n if n.starts_with("dead") => c.dead_band = f,
+                _ => {}
+            }
+        }
+        if name.starts_with("bulk") {
+            m.actuators.hydraulics.bulk_modulus *= f;
+        }
+        machines.push((name, m));
+    }
+    let mut saturated = 0;
+    for (mname, m) in &machines {
+        for (tname, t) in &trajs {
+            let got = m.dynamic_inverse(t);
+            let want = dynamic_inverse_oracle(m, t);
+            saturated += want.iter().filter(|u| u.amax() >= 1.0).count();
+            for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                for j in 0..3 {
+                    assert_eq!(
+                        g[j].to_bits(),
+                        w[j].to_bits(),
+                        "{mname}, {tname}: sample {i}, joint {j}: {} vs {}",
+                        g[j],
+                        w[j]
+                    );
+                }
+            }
+        }
+    }
+    // The saturated branches were exercised too.
+    assert!(saturated > 0, "no saturated command in the cases");
 }
