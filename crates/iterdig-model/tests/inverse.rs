@@ -58,6 +58,13 @@ fn column(v: &[Joint3], j: usize) -> Vec<f64> {
 
 const JOINTS: [&str; 3] = ["boom", "stick", "bucket"];
 
+/// The reference joint motion of the shipped configuration's cut.
+fn default_cut(m: &MachineModel) -> JointTrajectory {
+    let v: toml::Value = toml::from_str(common::PC05).unwrap();
+    let path: CutPathParams = v["path"].clone().try_into().unwrap();
+    cut_reference(&m.arm, &path).unwrap().joints
+}
+
 /// F·r of the default cut: power above 20 Hz (the band in which the residue of (11)
 /// lay, issue 8 §4) measured at 2.4e-5 (boom), 2.0e-7 (stick), 2.3e-5 (bucket) of the
 /// command's power; the per-sample deadbeat inverse on the earlier reference gave
@@ -67,9 +74,7 @@ const JOINTS: [&str; 3] = ["boom", "stick", "bucket"];
 #[test]
 fn f_along_the_default_cut_does_not_ring() {
     let m = common::machine();
-    let v: toml::Value = toml::from_str(common::PC05).unwrap();
-    let path: CutPathParams = v["path"].clone().try_into().unwrap();
-    let r = cut_reference(&m.arm, &path).unwrap().joints;
+    let r = default_cut(&m);
     let u = m.inverse(&r);
     for (j, name) in JOINTS.iter().enumerate() {
         let c = column(&u, j);
@@ -84,15 +89,10 @@ fn f_along_the_default_cut_does_not_ring() {
     }
 }
 
-/// A kink of the required force: the boom alone accelerates from rest with a jerk step
-/// (q⃛ = 0.5 rad/s³ from t = 1 s on, for 1.5 s) at the mid-drag pose. The command
-/// follows the kink without alternating (measured: longest alternating run 2 samples;
-/// the deadbeat inverse alternated over 14) and does not saturate.
-#[test]
-fn f_answers_a_jerk_step_without_alternation() {
-    let m = common::machine();
+/// At the mid-drag pose, the joints `joints` accelerate from rest with a jerk step
+/// (q⃛ = 0.5 rad/s³ from t = 1 s on), `n` samples at 100 Hz.
+fn jerk_step(n: usize, joints: std::ops::Range<usize>) -> JointTrajectory {
     let dt = 0.01;
-    let n = 251;
     let q0 = Joint3::new(0.037, -1.216, -0.953);
     let mut r = JointTrajectory {
         dt,
@@ -102,11 +102,24 @@ fn f_answers_a_jerk_step_without_alternation() {
     };
     for i in 0..n {
         let s = (i as f64 * dt - 1.0).max(0.0);
-        r.q[i][0] += 0.5 * s * s * s / 6.0;
-        r.qd[i][0] = 0.5 * s * s / 2.0;
-        r.qdd[i][0] = 0.5 * s;
+        for j in joints.clone() {
+            r.q[i][j] += 0.5 * s * s * s / 6.0;
+            r.qd[i][j] = 0.5 * s * s / 2.0;
+            r.qdd[i][j] = 0.5 * s;
+        }
     }
-    let u = m.inverse(&r);
+    r
+}
+
+/// A kink of the required force: the boom alone accelerates from rest with a jerk step
+/// (q⃛ = 0.5 rad/s³ from t = 1 s on, for 1.5 s) at the mid-drag pose. The command
+/// follows the kink without alternating (measured: longest alternating run 2 samples;
+/// the deadbeat inverse alternated over 14) and does not saturate.
+#[test]
+fn f_answers_a_jerk_step_without_alternation() {
+    let m = common::machine();
+    let n = 251;
+    let u = m.inverse(&jerk_step(n, 0..1));
     let boom = column(&u, 0);
     assert!(boom.iter().all(|v| v.abs() < 1.0), "saturated");
     assert!(
@@ -268,9 +281,7 @@ fn noisy_record(r: &JointTrajectory, seed: u64, order: usize) -> JointTrajectory
 #[test]
 fn fast_dynamic_inverse_matches_plain_bisection_bitwise() {
     let base = common::machine();
-    let v: toml::Value = toml::from_str(common::PC05).unwrap();
-    let path: CutPathParams = v["path"].clone().try_into().unwrap();
-    let r = cut_reference(&base.arm, &path).unwrap().joints;
+    let r = default_cut(&base);
     let fast = JointTrajectory {
         dt: r.dt / 2.0,
         q: r.q.clone(),
@@ -283,23 +294,7 @@ fn fast_dynamic_inverse_matches_plain_bisection_bitwise() {
         ("record, cubic", noisy_record(&r, 1, 3)),
         ("record, quintic", noisy_record(&r, 2, 5)),
     ];
-    let n = 251;
-    let q0 = Joint3::new(0.037, -1.216, -0.953);
-    let mut jerk = JointTrajectory {
-        dt: 0.01,
-        q: vec![q0; n],
-        qd: vec![Joint3::zeros(); n],
-        qdd: vec![Joint3::zeros(); n],
-    };
-    for i in 0..n {
-        let s = (i as f64 * 0.01 - 1.0).max(0.0);
-        for j in 0..3 {
-            jerk.q[i][j] += 0.5 * s * s * s / 6.0;
-            jerk.qd[i][j] = 0.5 * s * s / 2.0;
-            jerk.qdd[i][j] = 0.5 * s;
-        }
-    }
-    trajs.push(("jerk step", jerk));
+    trajs.push(("jerk step", jerk_step(251, 0..3)));
     let mut machines = vec![("pc05", base.clone())];
     for (name, f) in [
         ("valve gain x0.5", 0.5),
