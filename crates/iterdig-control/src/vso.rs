@@ -69,6 +69,22 @@ impl VsoJointSettings {
         }
     }
 
+    /// The same observer for a machine whose valve gain d is `s` times this one's
+    /// (s > 0): m and d scaled by s (the time constant τ = m/d kept), W by s, L1, L2
+    /// and γe kept. The linearised error polynomial ([`Self::char_poly`]) does not
+    /// change, so neither do the poles: for a set placed by [`Self::from_poles`] this
+    /// is `from_poles(s·m, s·d, p, γe)` (k = 3·p·m − d scales with m and d, L1 and L2
+    /// are ratios in them); any other set keeps its own poles. `s = 1` gives the very
+    /// same bits.
+    pub fn scaled(&self, s: f64) -> Self {
+        Self {
+            m: self.m * s,
+            d: self.d * s,
+            w: self.w * s,
+            ..*self
+        }
+    }
+
     /// k = W/γe, the slope of σ at zero error.
     pub fn k(&self) -> f64 {
         self.w / self.gamma_e
@@ -184,6 +200,15 @@ impl VsoSettings {
     /// Per joint, in storage order.
     pub fn joints(&self) -> [VsoJointSettings; 3] {
         [self.boom, self.stick, self.bucket]
+    }
+
+    /// Every joint [`VsoJointSettings::scaled`] by its factor (boom, stick, bucket).
+    pub fn scaled(&self, s: [f64; 3]) -> Self {
+        Self {
+            boom: self.boom.scaled(s[0]),
+            stick: self.stick.scaled(s[1]),
+            bucket: self.bucket.scaled(s[2]),
+        }
     }
 
     /// Validate every joint (keys `vso.boom.l2`, ...).

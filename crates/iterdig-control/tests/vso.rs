@@ -70,6 +70,49 @@ fn from_poles_places_a_triple_pole() {
     VsoSettings::default().validate().unwrap();
 }
 
+/// `scaled(s)`: the observer of a machine whose valve gain d is s times the set's.
+/// Against `from_poles` (an independent computation of the gains) for a pole-placed
+/// set, the characteristic polynomial kept for any set, and s = 1 the same bits.
+#[test]
+fn scaling_the_valve_gain_keeps_tau_the_poles_and_gamma_e() {
+    let (p, ge) = (80.0, 0.0005);
+    let placed = VsoJointSettings::from_poles(0.013, 1.3, p, ge);
+    for s in [1.0 / 1.2, 1.2, 0.37] {
+        let got = placed.scaled(s);
+        let want = VsoJointSettings::from_poles(0.013 * s, 1.3 * s, p, ge);
+        for (g, w) in [
+            (got.m, want.m),
+            (got.d, want.d),
+            (got.l1, want.l1),
+            (got.l2, want.l2),
+            (got.w, want.w),
+            (got.gamma_e, want.gamma_e),
+        ] {
+            // A few ulps apart: the gains are the same expressions in another order.
+            assert!((g - w).abs() <= 1e-13 * w.abs(), "{got:?} vs {want:?}");
+        }
+        let tau = placed.m / placed.d;
+        assert!((got.m / got.d - tau).abs() <= 4.0 * f64::EPSILON * tau);
+        // A set that is not a triple pole keeps its own poles.
+        let (a, b) = (distinct_poles(), distinct_poles().scaled(s));
+        for (x, y) in a.char_poly().iter().zip(b.char_poly()) {
+            assert!((x - y).abs() <= 1e-12 * x.abs(), "{a:?} {b:?}");
+        }
+        b.validate("vso.boom").unwrap();
+    }
+    assert_eq!(placed.scaled(1.0), placed);
+    let all = VsoSettings {
+        boom: placed,
+        stick: distinct_poles(),
+        bucket: placed,
+    };
+    assert_eq!(all.scaled([1.0; 3]), all);
+    assert_eq!(
+        all.scaled([1.0, 2.0, 1.0]).stick,
+        distinct_poles().scaled(2.0)
+    );
+}
+
 #[test]
 fn observer_tracks_a_constant_disturbance_with_zero_steady_state_error() {
     for p in [distinct_poles(), VsoJointSettings::default()] {

@@ -11,6 +11,7 @@
 //! * [`extraction`]: disturbances by eq. (11);
 //! * [`replay`]: the replay benchmark of §IV-B; [`table1`]: Table I;
 //! * [`live`]: live-soil trials (Fig. 9); [`trench`]: a trench as a sequence of cuts;
+//! * [`vso_model`]: the VSO's m and d on the controllers' model machine (mismatch);
 //! * [`tune`]: the fair grid search on cut A; [`metrics`]: RMS tip error and path
 //!   distance; [`sensitivity`]: the clay results against c_u; [`reproduce`]: all of
 //!   the paper's experiments in one call;
@@ -50,6 +51,7 @@ pub mod sweep_parquet;
 pub mod table1;
 pub mod trench;
 pub mod tune;
+pub mod vso_model;
 
 pub use error::{ExperimentError, Result, SimulationFailure};
 pub use law::{FnLaw, Law};

@@ -227,27 +227,15 @@ pub fn sweep_section(
             sustain_tolerance_m: DEFAULT_SUSTAIN_TOLERANCE_M,
             shard: Shard::ALL,
         };
-        let plan = SweepPlan::new(
-            settings.clone(),
-            plant_toml,
-            model_toml,
-            controllers.clone(),
-        )?;
+        let plan = SweepPlan::new(settings, plant_toml, model_toml, controllers.clone())?;
         let rows = run_sweep(&plan, progress)?;
-        let manifest = SweepManifest {
-            version: env!("CARGO_PKG_VERSION").to_string(),
-            arguments: vec!["reproduce".into()],
-            seeds: plan
-                .sites()
-                .iter()
-                .map(|&s| (s, iterdig_model::rng::derive_seed(SWEEP_SEED, s)))
-                .collect(),
-            settings,
-            shards: vec![Shard::ALL.to_string()],
-            config: plant_toml.1.to_string(),
-            model_config: model_toml.map(|m| m.1.to_string()),
-            rows: rows.len(),
-        };
+        let manifest = SweepManifest::of_run(
+            &plan,
+            vec!["reproduce".into()],
+            plant_toml.1.to_string(),
+            model_toml.map(|m| m.1.to_string()),
+            rows.len(),
+        );
         let summary = summarize(&manifest, &rows)?;
         Ok(SweepPart {
             manifest,

@@ -3,6 +3,7 @@
 //! construction by name, and soils by preset name or file.
 
 use crate::error::{ExperimentError, Result};
+use crate::vso_model::{identify_vso_model, VsoModel};
 use iterdig_control::{
     Controller, ControllerKind, CtController, DlcController, IlcController, VsoController,
 };
@@ -39,14 +40,20 @@ pub struct Context {
     /// The controllers' model of the machine: the inverse model F of F·r (12), of
     /// the DLC and of the extraction (11). The same `Arc` as [`Context::machine`]
     /// unless a model configuration was given ([`Context::with_model`]): then the
-    /// plant keeps the true machine while F (and the VSO's F·r) is wrong.
+    /// plant keeps the true machine while F and the VSO's model are wrong.
     pub model: Arc<MachineModel>,
     /// Reference pass.
     pub reference: CutReference,
     /// F·r, computed once.
     pub u_ff: Vec<Joint3>,
-    /// Controller settings.
+    /// Controller settings. With a separate model ([`Context::with_model`]) the VSO's
+    /// observers are those of the settings scaled to the model machine
+    /// ([`Context::vso_model`]).
     pub controllers: ControllerSettings,
+    /// The VSO's valve gain identified on the plant and on the model machine, and the
+    /// factors the settings' observers were scaled by ([`crate::vso_model`]); `None`
+    /// without a separate model.
+    pub vso_model: Option<VsoModel>,
 }
 
 impl Context {
@@ -56,10 +63,13 @@ impl Context {
         Self::build(cfg, machine.clone(), machine, controllers)
     }
 
-    /// A context whose plant is `cfg` while F (F·r, the DLC, the extraction) comes
-    /// from `model`: model mismatch. The reference path is solved with the plant's
-    /// kinematics (the tip error is measured on the true arm); only `[arm]` and
-    /// `[hydraulics]` of `model` matter.
+    /// A context whose plant is `cfg` while F (F·r, the DLC, the extraction) and the
+    /// VSO's model come from `model`: model mismatch. The reference path is solved
+    /// with the plant's kinematics (the tip error is measured on the true arm); only
+    /// `[arm]` and `[hydraulics]` of `model` matter. The VSO's observers of
+    /// `controllers` are scaled by the ratio of the valve gains identified on `model`
+    /// and on the plant ([`crate::vso_model`]; a model equal to the plant leaves them
+    /// bit for bit as given).
     pub fn with_model(
         cfg: MachineConfig,
         model: &MachineConfig,
@@ -67,7 +77,19 @@ impl Context {
     ) -> Result<Self> {
         let machine = Arc::new(cfg.machine());
         let model = Arc::new(model.machine());
-        Self::build(cfg, machine, model, controllers)
+        let mut ctx = Self::build(cfg, machine, model, controllers)?;
+        let vso = identify_vso_model(&ctx, &ctx.model)?;
+        ctx.controllers.vso = ctx.controllers.vso.scaled(vso.scale);
+        ctx.controllers
+            .validate(1.0 / ctx.cfg.path.sample_rate_hz)
+            .map_err(|e| {
+                ExperimentError::input(format!(
+                    "controller settings scaled to the model machine (VSO d × {:?}): {e}",
+                    vso.scale
+                ))
+            })?;
+        ctx.vso_model = Some(vso);
+        Ok(ctx)
     }
 
     fn build(
@@ -90,6 +112,7 @@ impl Context {
             reference,
             u_ff,
             controllers,
+            vso_model: None,
         })
     }
 
@@ -97,19 +120,30 @@ impl Context {
     /// context's F: the plant's own machine when it had no separate model, the
     /// separate model ([`Context::with_model`]) otherwise. Experiments that change
     /// the path (the trench's depth) or the settings (the tuning grid) rebuild
-    /// through here, so a `--model-config` reaches them.
+    /// through here, so a `--model-config` reaches them. `controllers` are taken as
+    /// they are: with a separate model, pass settings already in the model's terms
+    /// (this context's own [`Context::controllers`]); [`Context::vso_model`] is kept.
     pub fn rebuilt(&self, cfg: MachineConfig, controllers: ControllerSettings) -> Result<Self> {
         if Arc::ptr_eq(&self.machine, &self.model) {
             Self::new(cfg, controllers)
         } else {
             let machine = Arc::new(cfg.machine());
-            Self::build(cfg, machine, self.model.clone(), controllers)
+            let mut ctx = Self::build(cfg, machine, self.model.clone(), controllers)?;
+            ctx.vso_model = self.vso_model;
+            Ok(ctx)
         }
     }
 
-    /// This context with F (F·r, the DLC, the extraction) taken from `model` while
-    /// the plant, path and settings stay ([`Context::with_model`]).
+    /// This context with F (F·r, the DLC, the extraction) and the VSO's model taken
+    /// from `model` while the plant, path and settings stay ([`Context::with_model`]).
+    /// An error on a context that already has a separate model: its settings are
+    /// already scaled to that model.
     pub fn with_model_config(self, model: &MachineConfig) -> Result<Self> {
+        if self.has_separate_model() {
+            return Err(ExperimentError::input(
+                "the context already has a separate model machine: build it from the plant's configuration",
+            ));
+        }
         Self::with_model(self.cfg, model, self.controllers)
     }
 

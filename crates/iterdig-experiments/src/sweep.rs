@@ -17,8 +17,10 @@
 //! boom mass; `friction` stands for `viscous` and `coulomb`); the factor multiplies
 //! every matching value (every element of an array), in the TOML value tree before
 //! the file is parsed and validated again ([`perturb_machine_toml`]: one mechanism).
-//! The perturbed machine is F (F·r, the DLC, the extraction) while the plant keeps
-//! the true one ([`Context::with_model`]).
+//! The perturbed machine is F (F·r, the DLC, the extraction) and the VSO's model
+//! (its m and d scaled by the valve gains identified on the perturbed machine and the
+//! plant, [`crate::vso_model`]) while the plant keeps the true one
+//! ([`Context::with_model`]).
 //!
 //! **Determinism and shards.** Each site is a pure function of (plan, site index)
 //! ([`run_site`]), so the rows do not depend on the number of threads, on the order
@@ -31,6 +33,7 @@ use crate::field::{field_log, run_field};
 use crate::progress::Progress;
 use crate::replay::replay;
 use crate::setup::{load_soil, Context, ControllerSettings};
+use crate::vso_model::VsoModel;
 use iterdig_control::ControllerKind;
 use iterdig_io::{sustained_pass, table1_row};
 use iterdig_model::rng::derive_seed;
@@ -441,6 +444,30 @@ impl SweepPlan {
     pub fn sites(&self) -> Vec<u64> {
         self.settings.site_indices()
     }
+
+    /// The VSO's model at each mismatch point, in grid order.
+    pub fn vso_models(&self) -> Vec<PointVsoModel> {
+        self.points
+            .iter()
+            .filter_map(|(label, ctx)| {
+                ctx.vso_model.map(|model| PointVsoModel {
+                    mismatch: label.clone(),
+                    model,
+                })
+            })
+            .collect()
+    }
+}
+
+/// The VSO's model at one mismatch point (`manifest.json`'s `vso_model`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PointVsoModel {
+    /// The mismatch point ([`mismatch_label`]).
+    pub mismatch: String,
+    /// Valve gains identified on the plant and the model machine, and the factors on
+    /// the settings' observers.
+    #[serde(flatten)]
+    pub model: VsoModel,
 }
 
 /// Every row of one site (pure: the same plan and site give the same rows on any
@@ -559,8 +586,43 @@ pub struct SweepManifest {
     pub model_config: Option<String>,
     /// Sites and their seeds.
     pub seeds: Vec<(u64, u64)>,
+    /// The VSO's model per mismatch point: valve gains identified on the plant and on
+    /// the model machine, and the factors on the settings' m, d and W
+    /// ([`crate::vso_model`]). Empty in folders written before it was recorded.
+    #[serde(default)]
+    pub vso_model: Vec<PointVsoModel>,
     /// Rows in rows.csv.
     pub rows: usize,
+}
+
+impl SweepManifest {
+    /// The manifest of a run of `plan` (its shard) that gave `rows` rows; `arguments`
+    /// the command line or the front end's call, `config` and `model_config` the
+    /// machine files' names.
+    pub fn of_run(
+        plan: &SweepPlan,
+        arguments: Vec<String>,
+        config: String,
+        model_config: Option<String>,
+        rows: usize,
+    ) -> Self {
+        let s = &plan.settings;
+        SweepManifest {
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            arguments,
+            settings: s.clone(),
+            shards: vec![s.shard.to_string()],
+            config,
+            model_config,
+            seeds: plan
+                .sites()
+                .iter()
+                .map(|&site| (site, derive_seed(s.seed, site)))
+                .collect(),
+            vso_model: plan.vso_models(),
+            rows,
+        }
+    }
 }
 
 /// The CSV text of `rows` (header + one line per row).
@@ -637,6 +699,7 @@ pub fn merge(parts: Vec<(SweepManifest, Vec<SweepRow>)>) -> Result<(SweepManifes
             m.config.clone(),
             m.model_config.clone(),
             m.version.clone(),
+            m.vso_model.clone(),
         )
     };
     let k0 = key(&first.0);
@@ -674,6 +737,7 @@ pub fn merge(parts: Vec<(SweepManifest, Vec<SweepRow>)>) -> Result<(SweepManifes
         config: k0.1,
         model_config: k0.2,
         seeds,
+        vso_model: k0.4,
         rows: rows.len(),
     };
     Ok((manifest, rows))

@@ -16,12 +16,9 @@
 use crate::error::{ExperimentError, Result, SimulationFailure};
 use crate::replay::replay;
 use crate::setup::{Context, ControllerSettings};
-use iterdig_control::{
-    ControllerKind, CtController, DlcSettings, IlcSettings, VsoJointSettings, VsoSettings,
-};
+use iterdig_control::{ControllerKind, DlcSettings, IlcSettings, VsoJointSettings, VsoSettings};
 use iterdig_io::Dataset;
 use iterdig_model::toml_lines::line_of_key;
-use iterdig_model::{Joint3, JointTrajectory};
 use serde::{Deserialize, Serialize};
 
 /// One evaluated grid point.
@@ -52,50 +49,12 @@ pub struct TuneReport {
     pub vso: VsoSettings,
 }
 
-/// Identifies d_j = u / q̇_ss: open-loop step of `step` on joint j from the middle
-/// pose of the reference (others held by their feedback), steady speed measured from
-/// the encoder readings between 0.3 s and 0.6 s after the step.
+/// Identifies d_j = u / q̇_ss on the plant of `ctx`
+/// ([`crate::vso_model::identify_valve_gain_of`]: open-loop step of `step` on joint j
+/// from the middle pose of the reference, others held by their feedback, steady speed
+/// from the encoder readings between 0.3 s and 0.6 s after the step).
 pub fn identify_valve_gain(ctx: &Context, step: f64) -> Result<[f64; 3]> {
-    let r = &ctx.reference;
-    let mid = r.joints.len() / 2;
-    let n = 100;
-    let q0 = r.joints.q[mid];
-    let traj = JointTrajectory {
-        dt: r.joints.dt,
-        q: vec![q0; n],
-        qd: vec![Joint3::zeros(); n],
-        qdd: vec![Joint3::zeros(); n],
-    };
-    let hold = iterdig_model::path::CutReference {
-        joints: traj.clone(),
-        tip: vec![r.tip[mid]; n],
-        attack: vec![r.attack[mid]; n],
-    };
-    let sim = iterdig_sim::Simulator {
-        machine: &ctx.machine,
-        reference: &hold,
-        substeps: ctx.cfg.simulation.substeps,
-        sensors: ctx.cfg.sensors.clone(),
-    };
-    let mut d = [0.0; 3];
-    for j in 0..3 {
-        let mut fb = ctx.cfg.feedback.clone();
-        fb.kp[j] = 0.0;
-        fb.kd[j] = 0.0;
-        let mut ctrl = CtController::with_feedforward(&traj, vec![Joint3::zeros(); n], &fb)
-            .map_err(ExperimentError::input)?;
-        let mut dist = vec![Joint3::zeros(); n];
-        for v in dist.iter_mut().skip(10) {
-            v[j] = step;
-        }
-        let log = sim
-            .run_pass(&mut ctrl, 1, 7, Some(&dist), None)
-            .map_err(|e| ExperimentError::simulation("valve-gain step test", e))?;
-        let (a, b) = (40, 70);
-        let speed = (log.q_meas[b][j] - log.q_meas[a][j]) / ((b - a) as f64 * r.joints.dt);
-        d[j] = step / speed;
-    }
-    Ok(d)
+    crate::vso_model::identify_valve_gain_of(ctx, &ctx.machine, step)
 }
 
 /// Mean per-pass RMS of one trial; a trial whose plant or learning diverges scores
@@ -436,7 +395,7 @@ pub fn tune_grid(
 ) -> Result<TuneReport> {
     // The same dataset rules as `replay`, before any work.
     crate::replay::check_dataset(ctx, cut_a)?;
-    let d = identify_valve_gain(ctx, 0.1)?;
+    let d = identify_valve_gain(ctx, crate::vso_model::VALVE_GAIN_STEP)?;
     let mut trials: Vec<(ControllerKind, String, Context)> = Vec::new();
     let clone_ctx = |f: &dyn Fn(&mut ControllerSettings)| -> Result<Context> {
         let mut s = ctx.controllers.clone();

@@ -92,6 +92,7 @@ impl SessionCore {
                 reference: c.reference.clone(),
                 u_ff: c.u_ff.clone(),
                 controllers: c.controllers.clone(),
+                vso_model: c.vso_model,
             },
             data: self.data.clone(),
             passes: self.passes,

@@ -34,9 +34,9 @@ pub struct SetupArgs {
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Machine file of the controllers' model: F (F·r, the DLC, the extraction) and
-    /// the VSO's feedforward come from FILE while the simulated plant is --config
-    /// (model mismatch; default: the plant's file). Only its [arm] and [hydraulics]
-    /// matter.
+    /// the VSO's model (F·r; m, d and W scaled by the valve gain identified on FILE
+    /// over the plant's) come from FILE while the simulated plant is --config (model
+    /// mismatch; default: the plant's file). Only its [arm] and [hydraulics] matter.
     #[arg(long, value_name = "FILE")]
     pub model_config: Option<PathBuf>,
     /// Controller settings TOML (default: built-in configs/controllers.toml). A file
@@ -66,9 +66,22 @@ impl SetupArgs {
             Some(p) => {
                 let model = load_config(Some(p))?;
                 let name = config_name(self.config.as_deref());
-                ctx.with_model_config(&model).map_err(|e| {
+                let ctx = ctx.with_model_config(&model).map_err(|e| {
                     CliError::Input(format!("{name} with --model-config {}: {e}", p.display()))
-                })
+                })?;
+                if let Some(v) = &ctx.vso_model {
+                    // What the model file did to the VSO, which no output file shows.
+                    let _ = writeln!(
+                        std::io::stderr(),
+                        "{}",
+                        terminal_safe(&format!(
+                            "note: --model-config {}: the VSO's m, d and W × {:?} (boom, stick, bucket: valve gain identified on it / on {name})",
+                            p.display(),
+                            v.scale
+                        ))
+                    );
+                }
+                Ok(ctx)
             }
         }
     }

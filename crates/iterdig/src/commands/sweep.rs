@@ -10,7 +10,6 @@ use iterdig_experiments::sweep::{
     SweepManifest, SweepPlan, SweepSettings, DEFAULT_SUSTAIN_TOLERANCE_M,
 };
 use iterdig_io::Staging;
-use iterdig_model::rng::derive_seed;
 use std::path::{Path, PathBuf};
 
 /// Table I over many seeded sites, soils and model mismatch; sharded for clusters.
@@ -162,7 +161,7 @@ fn run_sweep_cmd(a: RunArgs) -> Result {
         .map_err(crate::error::CliError::input)?;
     let ctrl = crate::output::settings_for(a.settings.as_deref(), &plant_cfg)?;
     let plan = SweepPlan::new(
-        settings.clone(),
+        settings,
         (&plant.0, &plant.1),
         model.as_ref().map(|(t, n)| (t.as_str(), n.as_str())),
         ctrl,
@@ -178,20 +177,13 @@ fn run_sweep_cmd(a: RunArgs) -> Result {
     )?;
     let staging = Staging::begin(&out)?;
     let rows = run_sweep(&plan, &Bars::new(false))?;
-    let manifest = SweepManifest {
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        arguments: std::env::args().skip(1).collect(),
-        seeds: plan
-            .sites()
-            .iter()
-            .map(|&s| (s, derive_seed(settings.seed, s)))
-            .collect(),
-        settings,
-        shards: vec![shard.to_string()],
-        config: config_name(a.config.as_deref()),
-        model_config: a.model_config.as_ref().map(|p| p.display().to_string()),
-        rows: rows.len(),
-    };
+    let manifest = SweepManifest::of_run(
+        &plan,
+        std::env::args().skip(1).collect(),
+        config_name(a.config.as_deref()),
+        a.model_config.as_ref().map(|p| p.display().to_string()),
+        rows.len(),
+    );
     write_sweep_files(staging.dir(), &manifest, &rows)?;
     staging.commit()?;
     outln!(
