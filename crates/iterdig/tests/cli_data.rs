@@ -467,7 +467,7 @@ fn inspect_soil_outside_fee_validity_exits_2() {
 /// Determinism across thread counts (docs/user-guide.md §9): live, trench and tune run
 /// in rayon's global pool, sized by RAYON_NUM_THREADS; one and two threads give the
 /// same bytes on stdout. (`replay` is checked in-process in iterdig-experiments'
-/// replay test; `reproduce` runs twice in reproduce.rs with the default pool.)
+/// replay test; `reproduce` in reproduce.rs, every file with one thread then two.)
 /// Negative control, run once: the JSON of `live --seed 10` differs from `--seed 9`'s,
 /// so the comparison sees the numbers.
 #[test]
