@@ -37,6 +37,12 @@ fn ct_without_disturbance_tracks_exactly_and_never_learns() {
     assert!(rms(&e1) > 0.01);
 }
 
+/// The DLC with the exact inverse and the code-default feedback and DLC settings.
+fn default_dlc(r: &JointTrajectory) -> DlcController {
+    let settings = DlcSettings::default();
+    DlcController::new(r, Arc::new(MODEL), &FeedbackSettings::default(), &settings).unwrap()
+}
+
 /// The DLC with the exact inverse, F·y by plain central differences (the plant's own
 /// discretisation), no smoothing or Q-filter, P-only feedback.
 fn central_difference_dlc(r: &JointTrajectory) -> DlcController {
@@ -97,13 +103,7 @@ fn dlc_error_follows_the_disturbance_change_eq_10() {
 fn dlc_with_default_smoothing_converges_approximately() {
     let r = reference(400, 6);
     let d = disturbance(r.len(), 6, 1.0);
-    let mut c = DlcController::new(
-        &r,
-        Arc::new(MODEL),
-        &FeedbackSettings::default(),
-        &DlcSettings::default(),
-    )
-    .unwrap();
+    let mut c = default_dlc(&r);
     let e1 = run_pass(&mut c, MODEL, &r, &d, 1);
     let e2 = run_pass(&mut c, MODEL, &r, &d, 2);
     let e3 = run_pass(&mut c, MODEL, &r, &d, 3);
@@ -303,13 +303,7 @@ fn non_finite_learning_is_an_error_naming_controller_pass_joint_sample() {
         "failed update must not be committed"
     );
 
-    let mut d = DlcController::new(
-        &r,
-        Arc::new(MODEL),
-        &FeedbackSettings::default(),
-        &DlcSettings::default(),
-    )
-    .unwrap();
+    let mut d = default_dlc(&r);
     let mut us = u.clone();
     us[7][2] = f64::INFINITY;
     let err = learn(&mut d, 5, r.dt, &r.q, &us).unwrap_err();

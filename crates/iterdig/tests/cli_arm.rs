@@ -3,7 +3,7 @@
 //! value and expected range), IK errors, and the JSON outputs.
 
 mod common;
-use common::{argv, iterdig};
+use common::{argv, exits_with, iterdig};
 
 use serde_json::Value;
 use std::path::PathBuf;
@@ -48,6 +48,16 @@ fn edit(table: &str, prefix: &str, new: Option<&str>) -> (String, usize) {
     (lines.join("\n") + "\n", line)
 }
 
+/// [`inspect_arm_fails`], asserting that the message names the file and `line`.
+fn fails_at_line(name: &str, text: &str, line: usize) -> String {
+    let (file, err) = inspect_arm_fails(name, text);
+    assert!(
+        err.contains(&format!("{file}:{line}:")),
+        "line {line}: {err}"
+    );
+    err
+}
+
 fn inspect_arm_fails(name: &str, text: &str) -> (String, String) {
     let p = temp_config(name, text);
     let file = p.display().to_string();
@@ -69,12 +79,7 @@ fn unknown_key_is_rejected_with_its_line() {
     let line = line_in_table(PC05, "[arm.links.boom]", "mass");
     let mut lines: Vec<&str> = PC05.lines().collect();
     lines.insert(line, "colour = 3.0");
-    let (file, err) = inspect_arm_fails("unknown", &(lines.join("\n") + "\n"));
-    assert!(
-        err.contains(&format!("{file}:{}:", line + 1)),
-        "line {}: {err}",
-        line + 1
-    );
+    let err = fails_at_line("unknown", &(lines.join("\n") + "\n"), line + 1);
     assert!(err.contains("colour"), "{err}");
 }
 
@@ -103,11 +108,7 @@ fn missing_key_is_rejected_naming_it() {
 #[test]
 fn negative_mass_names_key_value_and_range() {
     let (text, line) = edit("[arm.links.boom]", "mass", Some("mass = -1"));
-    let (file, err) = inspect_arm_fails("mass", &text);
-    assert!(
-        err.contains(&format!("{file}:{line}:")),
-        "line {line}: {err}"
-    );
+    let err = fails_at_line("mass", &text, line);
     assert!(err.contains("arm.links.boom.mass"), "{err}");
     assert!(err.contains("-1"), "{err}");
     assert!(err.contains("expected in (0, 100000) kg"), "{err}");
@@ -117,11 +118,7 @@ fn negative_mass_names_key_value_and_range() {
 fn inverted_limits_are_rejected() {
     let (text, _) = edit("[arm.links.stick]", "q_min_deg", Some("q_min_deg = -20.0"));
     let max_line = line_in_table(&text, "[arm.links.stick]", "q_max_deg");
-    let (file, err) = inspect_arm_fails("limits", &text);
-    assert!(
-        err.contains(&format!("{file}:{max_line}:")),
-        "line {max_line}: {err}"
-    );
+    let err = fails_at_line("limits", &text, max_line);
     assert!(
         err.contains("arm.links.stick.q_max_deg") && err.contains("-25"),
         "{err}"
@@ -136,11 +133,7 @@ fn zero_supply_pressure_is_rejected() {
         "supply_pressure",
         Some("supply_pressure = 0"),
     );
-    let (file, err) = inspect_arm_fails("supply", &text);
-    assert!(
-        err.contains(&format!("{file}:{line}:")),
-        "line {line}: {err}"
-    );
+    let err = fails_at_line("supply", &text, line);
     assert!(
         err.contains("hydraulics.supply_pressure") && err.contains("= 0"),
         "{err}"
@@ -151,11 +144,7 @@ fn zero_supply_pressure_is_rejected() {
 #[test]
 fn malformed_toml_is_rejected_with_its_line() {
     let (text, line) = edit("[arm.links.bucket]", "length", Some("length = 0.45 0.46"));
-    let (file, err) = inspect_arm_fails("malformed", &text);
-    assert!(
-        err.contains(&format!("{file}:{line}:")),
-        "line {line}: {err}"
-    );
+    fails_at_line("malformed", &text, line);
 }
 
 /// `MachineConfig::from_toml_str` promises a message naming the key for malformed TOML
@@ -169,8 +158,10 @@ fn malformed_toml_names_the_key() {
 
 #[test]
 fn missing_file_is_bad_input() {
-    let (code, _, err) = iterdig(&["inspect", "arm", "--config", "/nonexistent/iterdig.toml"]);
-    assert_eq!(code, 2, "{err}");
+    let err = exits_with(
+        2,
+        &["inspect", "arm", "--config", "/nonexistent/iterdig.toml"],
+    );
     assert!(err.contains("/nonexistent/iterdig.toml"), "{err}");
 }
 
@@ -267,8 +258,7 @@ fn inspect_dynamics_json() {
     let v: Value = serde_json::from_str(&out).unwrap();
     assert!(v["mass_matrix"].is_array());
 
-    let (code, _, err) = iterdig(&["inspect", "dynamics", "--q", "0.1,-1.2", "--json"]);
-    assert_eq!(code, 2, "{err}");
+    let err = exits_with(2, &["inspect", "dynamics", "--q", "0.1,-1.2", "--json"]);
     assert!(err.contains("--q"), "{err}");
 }
 

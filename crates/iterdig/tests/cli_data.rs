@@ -2,7 +2,7 @@
 //! code 2 with messages naming the culprit, files written (and not written).
 
 mod common;
-use common::{argv, iterdig, iterdig_env, root, s, tmp};
+use common::{argv, exits_with, iterdig, iterdig_env, root, s, tmp};
 
 /// This file's temporary folders: `iterdig-cli-data-<pid>-<name>`.
 const P: &str = "cli-data";
@@ -82,11 +82,13 @@ fn table1_json_shape() {
 
 #[test]
 fn unknown_controller_is_exit_2_naming_it() {
-    let (c, _, e) = iterdig(&argv(
-        "replay --data data/paper/cut_A.csv --controllers ct,foo --json",
-        &[],
-    ));
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(
+        2,
+        &argv(
+            "replay --data data/paper/cut_A.csv --controllers ct,foo --json",
+            &[],
+        ),
+    );
     assert!(e.contains("foo"), "{e}");
 }
 
@@ -96,8 +98,7 @@ fn dataset_of_the_wrong_pass_length_is_exit_2() {
     let path = dir.join("cut_S.csv");
     let ds = iterdig_io::Dataset::new("S", vec![vec![[0.0; 3]; 100]]);
     iterdig_io::write_dataset(&path, &ds).unwrap();
-    let (c, _, e) = iterdig(&["replay", "--data", s(&path), "--controllers", "ct"]);
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(2, &["replay", "--data", s(&path), "--controllers", "ct"]);
     for w in ["\"S\"", "pass 1", "100", "801"] {
         assert!(e.contains(w), "message lacks {w}: {e}");
     }
@@ -109,8 +110,7 @@ fn malformed_dataset_is_exit_2_naming_file_and_line() {
     let dir = tmp(P, "header");
     let path = dir.join("cut_H.csv");
     std::fs::write(&path, "pass,time,boom,stick,bucket\n1,0,0,0,0\n").unwrap();
-    let (c, _, e) = iterdig(&["replay", "--data", s(&path)]);
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(2, &["replay", "--data", s(&path)]);
     assert!(e.contains(s(&path)), "{e}");
     assert!(e.contains("line 1"), "{e}");
     // A bad value further down names its line.
@@ -119,8 +119,7 @@ fn malformed_dataset_is_exit_2_naming_file_and_line() {
         "pass,time_s,boom,stick,bucket\n1,0,0,0,0\n1,0.01,0,abc,0\n",
     )
     .unwrap();
-    let (c, _, e) = iterdig(&["replay", "--data", s(&path)]);
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(2, &["replay", "--data", s(&path)]);
     assert!(
         e.contains(s(&path)) && e.contains("line 3") && e.contains("abc"),
         "{e}"
@@ -205,11 +204,10 @@ fn inspect_soil_json() {
 
 #[test]
 fn inspect_soil_unknown_preset_lists_the_valid_ones() {
-    let (c, _, e) = iterdig(&argv(
-        "inspect soil --preset peat --depth 0.2 --rake 1.0",
-        &[],
-    ));
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(
+        2,
+        &argv("inspect soil --preset peat --depth 0.2 --rake 1.0", &[]),
+    );
     for w in [
         "peat",
         "sandy-clay-loam",
@@ -246,11 +244,13 @@ fn soil_toml_out_of_range_names_key_value_and_range() {
     assert!(done);
     let path = dir.join("steep.toml");
     std::fs::write(&path, text + "\n").unwrap();
-    let (c, _, e) = iterdig(&argv(
-        "inspect soil --preset {} --depth 0.2 --rake 1.0 --json",
-        &[s(&path)],
-    ));
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(
+        2,
+        &argv(
+            "inspect soil --preset {} --depth 0.2 --rake 1.0 --json",
+            &[s(&path)],
+        ),
+    );
     assert!(
         e.contains(&format!("{}:{line}", s(&path))),
         "names file and line {line}: {e}"
@@ -310,8 +310,7 @@ fn field_writes_exactly_its_three_files() {
     // --out naming an existing file.
     let file = dir.join("a_file");
     std::fs::write(&file, "keep").unwrap();
-    let (c, _, e) = iterdig(&["field", "--passes", "1", "--out", s(&file)]);
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(2, &["field", "--passes", "1", "--out", s(&file)]);
     assert!(e.contains(s(&file)), "{e}");
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep");
     let _ = std::fs::remove_dir_all(&dir);

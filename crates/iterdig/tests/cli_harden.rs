@@ -6,7 +6,7 @@
 //! terminal escaped, and messages never repeat themselves.
 
 mod common;
-use common::{argv, iterdig, root, run_with, s, tmp};
+use common::{argv, exits_with, iterdig, root, run_with, s, tmp};
 
 /// This file's temporary folders: `iterdig-cli-harden-<pid>-<name>`.
 const P: &str = "cli-harden";
@@ -48,56 +48,30 @@ fn a_full_stdout_is_an_output_error_not_a_panic() {
 
 #[test]
 fn counts_have_stated_limits_named_in_exit_2_messages() {
-    for (args, flag, range) in [
+    for (line, flag, range) in [
+        ("field --passes 4294967295 --out o", "--passes", "1..=1000"),
+        ("field --passes 0 --out o", "--passes", "1..=1000"),
         (
-            &["field", "--passes", "4294967295", "--out", "o"][..],
-            "--passes",
-            "1..=1000",
-        ),
-        (
-            &["field", "--passes", "0", "--out", "o"],
-            "--passes",
-            "1..=1000",
-        ),
-        (
-            &[
-                "live",
-                "--cuts",
-                "4294967295",
-                "--passes",
-                "1",
-                "--controllers",
-                "ct",
-                "--json",
-            ],
+            "live --cuts 4294967295 --passes 1 --controllers ct --json",
             "--cuts",
             "1..=100",
         ),
-        (&["live", "--cuts", "100000"], "--cuts", "1..=100"),
-        (&["live", "--passes", "1001"], "--passes", "1..=1000"),
+        ("live --cuts 100000", "--cuts", "1..=100"),
+        ("live --passes 1001", "--passes", "1..=1000"),
+        ("bench --repeats 4294967295 --json", "--repeats", "3..=1000"),
+        ("bench --repeats 0", "--repeats", "3..=1000"),
+        ("bench --repeats 1", "--repeats", "3..=1000"),
         (
-            &["bench", "--repeats", "4294967295", "--json"],
-            "--repeats",
-            "3..=1000",
-        ),
-        (&["bench", "--repeats", "0"], "--repeats", "3..=1000"),
-        (&["bench", "--repeats", "1"], "--repeats", "3..=1000"),
-        (
-            &[
-                "replay",
-                "--repeat",
-                "4000000000",
-                "--data",
-                "data/paper/cut_A.csv",
-            ],
+            "replay --repeat 4000000000 --data data/paper/cut_A.csv",
             "--repeat",
             "0..=1000",
         ),
-        (&["table1", "--repeat", "1001"], "--repeat", "0..=1000"),
-        (&["tune", "--repeat", "4294967295"], "--repeat", "0..=100"),
-        (&["trench", "--max-passes", "0"], "--max-passes", "1..=1000"),
+        ("table1 --repeat 1001", "--repeat", "0..=1000"),
+        ("tune --repeat 4294967295", "--repeat", "0..=100"),
+        ("trench --max-passes 0", "--max-passes", "1..=1000"),
     ] {
-        let (code, out, err) = iterdig(args);
+        let args = argv(line, &[]);
+        let (code, out, err) = iterdig(&args);
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(out.is_empty());
         assert!(err.contains(flag) && err.contains(range), "{args:?}: {err}");
@@ -113,8 +87,7 @@ fn negative_values_parse_as_numbers() {
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("depth"), "{out}");
     // A negative length is parsed, then refused by the range check (not by clap).
-    let (code, _, err) = iterdig(&["trench", "--length", "-4"]);
-    assert_eq!(code, 2, "{err}");
+    let err = exits_with(2, &["trench", "--length", "-4"]);
     assert!(err.contains("-4"), "{err}");
     assert!(!err.contains("unexpected argument"), "{err}");
 }
@@ -122,8 +95,10 @@ fn negative_values_parse_as_numbers() {
 /// A field log of `passes` passes of the built-in machine.
 fn field_log(dir: &Path, passes: usize) -> PathBuf {
     let out = dir.join("field");
-    let (code, _, err) = iterdig(&["field", "--passes", &passes.to_string(), "--out", s(&out)]);
-    assert_eq!(code, 0, "{err}");
+    exits_with(
+        0,
+        &["field", "--passes", &passes.to_string(), "--out", s(&out)],
+    );
     out.join("field_log.csv")
 }
 
@@ -136,8 +111,7 @@ fn dataset_extract_checks_everything_before_the_work() {
     std::fs::copy(&log, &same).unwrap();
     let before = std::fs::read(&same).unwrap();
     let spelled = dir.join(".").join("cut_X.csv");
-    let (code, _, err) = iterdig(&["dataset", "extract", s(&same), "--out", s(&spelled)]);
-    assert_eq!(code, 2, "{err}");
+    let err = exits_with(2, &["dataset", "extract", s(&same), "--out", s(&spelled)]);
     assert!(err.contains("is the same file as the input"), "{err}");
     assert_eq!(std::fs::read(&same).unwrap(), before, "input untouched");
     // Names the folder reader would not find.
@@ -155,8 +129,7 @@ fn dataset_extract_checks_everything_before_the_work() {
     // Drop the last 600 rows: pass 2 keeps 201 of its 801 samples.
     std::fs::write(&short, lines[..lines.len() - 600].join("\n") + "\n").unwrap();
     let out = dir.join("cut_S.csv");
-    let (code, _, err) = iterdig(&["dataset", "extract", s(&short), "--out", s(&out)]);
-    assert_eq!(code, 2, "{err}");
+    let err = exits_with(2, &["dataset", "extract", s(&short), "--out", s(&out)]);
     assert!(
         err.contains("pass 2 has") && err.contains("the reference path has 801"),
         "{err}"
@@ -164,13 +137,14 @@ fn dataset_extract_checks_everything_before_the_work() {
     assert!(!out.exists());
     // The good case still works, and replay accepts what extract wrote.
     let out = dir.join("cut_G.csv");
-    let (code, _, err) = iterdig(&["dataset", "extract", s(&log), "--out", s(&out)]);
-    assert_eq!(code, 0, "{err}");
-    let (code, _, err) = iterdig(&argv(
-        "replay --data {} --controllers ct --repeat 0 --json",
-        &[s(&out)],
-    ));
-    assert_eq!(code, 0, "{err}");
+    exits_with(0, &["dataset", "extract", s(&log), "--out", s(&out)]);
+    exits_with(
+        0,
+        &argv(
+            "replay --data {} --controllers ct --repeat 0 --json",
+            &[s(&out)],
+        ),
+    );
 }
 
 #[test]
@@ -206,8 +180,10 @@ fn tune_validates_datasets_as_replay_does() {
 #[test]
 fn reproduce_fails_before_computing_when_its_target_cannot_be_a_folder() {
     let t0 = std::time::Instant::now();
-    let (code, _, err) = iterdig(&["reproduce", "--out", "data/paper/cut_A.csv", "--quiet"]);
-    assert_eq!(code, 2, "{err}");
+    let err = exits_with(
+        2,
+        &["reproduce", "--out", "data/paper/cut_A.csv", "--quiet"],
+    );
     assert!(
         err.contains("exists and is a regular file, not a folder"),
         "{err}"
@@ -229,8 +205,7 @@ fn names_and_paths_reach_the_terminal_escaped() {
         "{err:?}"
     );
     assert!(err.contains("cut_\\u{1b}[31mRED"), "{err}");
-    let (code, _, err) = iterdig(&["table1", "--data", s(&dir)]);
-    assert_eq!(code, 2, "{err}");
+    let err = exits_with(2, &["table1", "--data", s(&dir)]);
     assert!(!err.contains('\u{1b}'), "{err:?}");
 }
 
@@ -238,8 +213,7 @@ fn names_and_paths_reach_the_terminal_escaped() {
 fn data_folder_entries_are_reported_by_name() {
     let dir = tmp(P, "entries");
     std::fs::create_dir(dir.join("cut_D.csv")).unwrap();
-    let (code, _, err) = iterdig(&["table1", "--data", s(&dir)]);
-    assert_eq!(code, 2, "{err}");
+    let err = exits_with(2, &["table1", "--data", s(&dir)]);
     assert!(err.contains("cut_D.csv: is a folder"), "{err}");
 }
 
@@ -248,8 +222,7 @@ fn inputs_that_are_not_regular_files_are_refused() {
     if !Path::new("/dev/zero").exists() {
         return;
     }
-    let (code, _, err) = iterdig(&["replay", "--data", "/dev/zero"]);
-    assert_eq!(code, 2, "{err}");
+    let err = exits_with(2, &["replay", "--data", "/dev/zero"]);
     assert!(
         err.contains("character device, not a regular file"),
         "{err}"
@@ -261,8 +234,7 @@ fn inputs_that_are_not_regular_files_are_refused() {
         .status()
         .is_ok_and(|s| s.success())
     {
-        let (code, _, err) = iterdig(&["replay", "--data", s(&fifo)]);
-        assert_eq!(code, 2, "{err}");
+        let err = exits_with(2, &["replay", "--data", s(&fifo)]);
         assert!(err.contains("FIFO"), "{err}");
     }
 }
@@ -409,11 +381,13 @@ fn no_command_overwrites_its_own_input() {
     // replay --mcap with several controllers names one file per controller, each checked.
     let per = dir.join("r-ct.mcap");
     std::fs::hard_link(&data, &per).unwrap();
-    let (code, _, err) = iterdig(&argv(
-        "replay --data {} --controllers ct,dlc --mcap {}",
-        &[s(&data), s(&dir.join("r.mcap"))],
-    ));
-    assert_eq!(code, 2, "{err}");
+    let err = exits_with(
+        2,
+        &argv(
+            "replay --data {} --controllers ct,dlc --mcap {}",
+            &[s(&data), s(&dir.join("r.mcap"))],
+        ),
+    );
     assert!(
         err.contains("r-ct.mcap") && err.contains("is the same file"),
         "{err}"
@@ -433,11 +407,13 @@ fn reproduce_refuses_an_output_that_is_one_of_its_inputs() {
     let data = dir.join("data");
     std::fs::create_dir_all(&data).unwrap();
     std::fs::copy(root().join("data/paper/cut_A.csv"), data.join("cut_A.csv")).unwrap();
-    let (code, _, err) = iterdig(&argv(
-        "reproduce --quiet --out {} --data {} --settings {}",
-        &[s(&out), s(&data), s(&settings)],
-    ));
-    assert_eq!(code, 2, "{err}");
+    let err = exits_with(
+        2,
+        &argv(
+            "reproduce --quiet --out {} --data {} --settings {}",
+            &[s(&out), s(&data), s(&settings)],
+        ),
+    );
     assert!(err.contains("is the same file as the input"), "{err}");
     assert_eq!(std::fs::read(&settings).unwrap(), before);
     assert_eq!(
@@ -486,18 +462,19 @@ fn excitation_flags_are_validated_before_the_work() {
         said_once(&err);
         assert!(!out.exists(), "{flag} {value}: wrote output");
     }
-    let (code, _, err) = iterdig(&argv(
-        "field --passes 1 --out {} --excitation-duration 20",
-        &[s(&out)],
-    ));
-    assert_eq!(code, 2, "{err}");
+    let err = exits_with(
+        2,
+        &argv(
+            "field --passes 1 --out {} --excitation-duration 20",
+            &[s(&out)],
+        ),
+    );
     assert!(
         err.contains("--excitation-duration needs --path excitation"),
         "{err}"
     );
     // A valid setting changes the run: 20 s at 100 Hz is 2001 samples.
-    let (code, _, err) = iterdig(&argv("field --soil none --path excitation --passes 1 --out {} --excitation-duration 20 --excitation-amplitude 0.2 --excitation-center=10,-90,-60", &[s(&out)]));
-    assert_eq!(code, 0, "{err}");
+    exits_with(0, &argv("field --soil none --path excitation --passes 1 --out {} --excitation-duration 20 --excitation-amplitude 0.2 --excitation-center=10,-90,-60", &[s(&out)]));
     let rows = std::fs::read_to_string(out.join("field_log.csv"))
         .unwrap()
         .lines()

@@ -2,7 +2,7 @@
 //! `log export`, run as the built binary (issue 13).
 
 mod common;
-use common::{argv, iterdig, s, tmp};
+use common::{argv, exits_with, iterdig, s, tmp};
 
 /// This file's temporary folders: `iterdig-cli-logs-<pid>-<name>`.
 const P: &str = "cli-logs";
@@ -78,17 +78,17 @@ fn bad_logs_exit_2_naming_the_place() {
     let dir = tmp(P, "bad");
     let f = dir.join("x.csv");
     std::fs::write(&f, "time_s,q_boom,q_stick,q_bucket,u_boom,u_stick,u_bucket\n0,0,0,0,0,0,0\n0.01,0,nan?,0,0,0,0\n").unwrap();
-    let (c, _, e) = iterdig(&["log", "import", s(&f), "--out", s(&dir.join("o.csv"))]);
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(2, &["log", "import", s(&f), "--out", s(&dir.join("o.csv"))]);
     assert!(e.contains("line 3") && e.contains("q_stick"), "{e}");
     assert!(!dir.join("o.csv").exists());
-    let (c, _, e) = iterdig(&["identify", "--log", s(&f), "--out", s(&dir.join("m.toml"))]);
-    assert_eq!(c, 2, "{e}");
-    let (c, _, e) = iterdig(&argv(
-        "field --soil none --path zigzag --out {}",
-        &[s(&dir)],
-    ));
-    assert_eq!(c, 2, "{e}");
+    exits_with(
+        2,
+        &["identify", "--log", s(&f), "--out", s(&dir.join("m.toml"))],
+    );
+    let e = exits_with(
+        2,
+        &argv("field --soil none --path zigzag --out {}", &[s(&dir)]),
+    );
     assert!(e.contains("zigzag"), "{e}");
 }
 

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{argv, iterdig, s, tmp};
+use common::{argv, exits_with, iterdig, s, tmp};
 use iterdig_io::{read_dataset, read_field_log, write_dataset, write_field_log, Dataset};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -114,14 +114,12 @@ fn a_recording_at_another_rate_than_the_machine_is_exit_2_and_nothing_is_written
     let ds = Dataset::with_period("H", 0.005, vec![vec![[0.0; 3]; 1601]]);
     let cut = dir.join("cut_H.csv");
     write_dataset(&cut, &ds).unwrap();
-    let (c, _, e) = iterdig(&["replay", "--data", s(&cut), "--controllers", "ct"]);
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(2, &["replay", "--data", s(&cut), "--controllers", "ct"]);
     assert!(
         e.contains("dataset \"H\" is sampled at 200 Hz but the machine file's path.sample_rate_hz = 100 Hz"),
         "{e}"
     );
-    let (c, _, e) = iterdig(&["table1", "--data", s(&dir)]);
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(2, &["table1", "--data", s(&dir)]);
     assert!(e.contains("sampled at 200 Hz"), "{e}");
 
     // A 200 Hz field log extracted with the built-in machine: refused before the output
@@ -134,8 +132,7 @@ fn a_recording_at_another_rate_than_the_machine_is_exit_2_and_nothing_is_written
     let log = dir.join("log.csv");
     write_field_log(&log, &iterdig_io::FieldLog { passes: vec![p] }).unwrap();
     let out = dir.join("new").join("cut_Y.csv");
-    let (c, _, e) = iterdig(&["dataset", "extract", s(&log), "--out", s(&out)]);
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(2, &["dataset", "extract", s(&log), "--out", s(&out)]);
     assert!(e.contains("sampled at 200 Hz"), "{e}");
     assert!(!dir.join("new").exists());
 
@@ -148,8 +145,7 @@ fn a_recording_at_another_rate_than_the_machine_is_exit_2_and_nothing_is_written
         text.lines().skip(1).collect::<Vec<_>>().join("\n"),
     )
     .unwrap();
-    let (c, _, e) = iterdig(&["replay", "--data", s(&bare.join("cut_B.csv"))]);
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(2, &["replay", "--data", s(&bare.join("cut_B.csv"))]);
     assert!(
         e.contains("line 3: time_s = 0.005 but expected 0.01 (100 Hz sampling, pass 1); the file has no `# sample_rate_hz = R` line"),
         "{e}"
@@ -172,11 +168,10 @@ fn cutoffs_above_the_machines_nyquist_frequency_are_exit_2_before_any_work() {
         .unwrap()
         + 1;
     let out = dir.join("out");
-    let (c, _, e) = iterdig(&argv(
-        "field --config {} --passes 1 --out {}",
-        &[s(&m), s(&out)],
-    ));
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(
+        2,
+        &argv("field --config {} --passes 1 --out {}", &[s(&m), s(&out)]),
+    );
     assert!(
         e.contains(&format!(
             "{}:{line}: key `feedback.velocity_filter_hz` = 30 is out of range: expected a cutoff in (0, 25) Hz, below the Nyquist frequency of the 50 Hz sample rate",
@@ -189,11 +184,13 @@ fn cutoffs_above_the_machines_nyquist_frequency_are_exit_2_before_any_work() {
     let m = machine_at(&dir, 50, None);
     let settings = dir.join("q.toml");
     std::fs::write(&settings, "# Q-filter only\n[dlc]\nq_filter_hz = 30.0\n").unwrap();
-    let (c, _, e) = iterdig(&argv(
-        "field --config {} --settings {} --controller dlc --passes 1 --out {}",
-        &[s(&m), s(&settings), s(&out)],
-    ));
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(
+        2,
+        &argv(
+            "field --config {} --settings {} --controller dlc --passes 1 --out {}",
+            &[s(&m), s(&settings), s(&out)],
+        ),
+    );
     assert!(
         e.contains(&format!(
             "{}:3: invalid setting `dlc.q_filter_hz` = 30: expected a cutoff in (0, 25) Hz",
@@ -213,11 +210,13 @@ fn a_partial_settings_file_says_which_keys_keep_the_shipped_values() {
         "[ilc]\np = [1.0, 1.0, 1.0]\n[vso.boom]\nw = 0.004\n",
     )
     .unwrap();
-    let (c, _, e) = iterdig(&argv(
-        "field --settings {} --soil none --passes 1 --controller ilc --out {}",
-        &[s(&settings), s(&dir.join("o"))],
-    ));
-    assert_eq!(c, 0, "{e}");
+    let e = exits_with(
+        0,
+        &argv(
+            "field --settings {} --soil none --passes 1 --controller ilc --out {}",
+            &[s(&settings), s(&dir.join("o"))],
+        ),
+    );
     let note = e
         .lines()
         .find(|l| l.starts_with("note: "))
@@ -232,10 +231,12 @@ fn a_partial_settings_file_says_which_keys_keep_the_shipped_values() {
     // A complete file (the shipped one) gets no note.
     let full = dir.join("full.toml");
     std::fs::write(&full, include_str!("../../../configs/controllers.toml")).unwrap();
-    let (c, _, e) = iterdig(&argv(
-        "field --settings {} --soil none --passes 1 --out {}",
-        &[s(&full), s(&dir.join("o2"))],
-    ));
-    assert_eq!(c, 0, "{e}");
+    let e = exits_with(
+        0,
+        &argv(
+            "field --settings {} --soil none --passes 1 --out {}",
+            &[s(&full), s(&dir.join("o2"))],
+        ),
+    );
     assert!(!e.contains("note:"), "{e}");
 }

@@ -22,7 +22,7 @@
 //! floor, ≈ 5e-4, rather than of the extraction).
 
 mod common;
-use common::{argv, iterdig, rms, s, tmp};
+use common::{argv, exits_with, iterdig, rms, s, tmp};
 
 /// This file's temporary folders: `iterdig-inject-<pid>-<name>`.
 const P: &str = "inject";
@@ -170,17 +170,21 @@ fn inject_needs_soil_none_and_a_matching_dataset() {
     let file = dir.join("cut_S.csv");
     write_dataset(&file, &Dataset::new("S", vec![vec![[0.0; 3]; 10]])).unwrap();
     let out = dir.join("field");
-    let (c, _, e) = iterdig(&argv(
-        "field --inject {} --passes 1 --out {}",
-        &[s(&file), s(&out)],
-    ));
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(
+        2,
+        &argv(
+            "field --inject {} --passes 1 --out {}",
+            &[s(&file), s(&out)],
+        ),
+    );
     assert!(e.contains("--soil none"), "{e}");
-    let (c, _, e) = iterdig(&argv(
-        "field --soil none --inject {} --passes 1 --out {}",
-        &[s(&file), s(&out)],
-    ));
-    assert_eq!(c, 2, "{e}");
+    let e = exits_with(
+        2,
+        &argv(
+            "field --soil none --inject {} --passes 1 --out {}",
+            &[s(&file), s(&out)],
+        ),
+    );
     assert!(e.contains("10 samples") && e.contains("801"), "{e}");
     assert!(!out.join("field_log.csv").exists(), "nothing written");
     let _ = std::fs::remove_dir_all(&dir);

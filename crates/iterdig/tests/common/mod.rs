@@ -92,3 +92,11 @@ pub fn argv<'a>(template: &'a str, slots: &[&'a str]) -> Vec<&'a str> {
     );
     args
 }
+
+/// Runs `iterdig ARGS` in the workspace root, asserts that it exits with `code` and
+/// returns its standard error.
+pub fn exits_with(code: i32, args: &[&str]) -> String {
+    let (c, _, e) = iterdig(args);
+    assert_eq!(c, code, "iterdig {args:?}: {e}");
+    e
+}
