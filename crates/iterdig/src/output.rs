@@ -71,15 +71,12 @@ impl SetupArgs {
                 })?;
                 if let Some(v) = &ctx.vso_model {
                     // What the model file did to the VSO, which no output file shows.
-                    let _ = writeln!(
-                        std::io::stderr(),
-                        "{}",
-                        terminal_safe(&format!(
-                            "note: --model-config {}: the VSO's m, d and W × {:?} (boom, stick, bucket: valve gain identified on it / on {name})",
-                            p.display(),
-                            v.scale
-                        ))
-                    );
+                    note(&format!(
+                        "note: --model-config {}: the VSO's m, d and W × {:?} (boom, stick, \
+                         bucket: valve gain identified on it / on {name})",
+                        p.display(),
+                        v.scale
+                    ));
                 }
                 Ok(ctx)
             }
@@ -125,6 +122,12 @@ pub fn config_name(p: Option<&Path>) -> String {
     })
 }
 
+/// Writes `text` on stderr as one line, escaped for the terminal. A failing stderr
+/// cannot be reported, and a note is not worth an error.
+fn note(text: &str) {
+    let _ = writeln!(std::io::stderr(), "{}", terminal_safe(text));
+}
+
 /// Context from optional machine and controller files.
 pub fn context(config: Option<&Path>, controllers: Option<&Path>) -> Result<Context> {
     let cfg = load_config(config)?;
@@ -139,17 +142,12 @@ pub fn context(config: Option<&Path>, controllers: Option<&Path>) -> Result<Cont
 pub fn settings_for(path: Option<&Path>, cfg: &MachineConfig) -> Result<ControllerSettings> {
     let file = load_settings(path, cfg)?;
     if let (Some(p), false) = (path, file.from_shipped.is_empty()) {
-        // A failing stderr cannot be reported; the note is not worth an error.
-        let _ = writeln!(
-            std::io::stderr(),
-            "{}",
-            terminal_safe(&format!(
-                "note: {} leaves out {}: they keep the shipped values of {}",
-                p.display(),
-                file.from_shipped.join(", "),
-                iterdig_experiments::setup::DEFAULT_CONTROLLERS_NAME
-            ))
-        );
+        note(&format!(
+            "note: {} leaves out {}: they keep the shipped values of {}",
+            p.display(),
+            file.from_shipped.join(", "),
+            iterdig_experiments::setup::DEFAULT_CONTROLLERS_NAME
+        ));
     }
     Ok(file.settings)
 }
