@@ -7,6 +7,13 @@ use iterdig_log::mcap_io::ExportRun;
 use iterdig_log::{assemble, import_log, write_mcap, ImportMap, RawLog, Series, StartPoseRule};
 use std::path::Path;
 
+/// The message of the import of `f` at 100 Hz with the map `text` (file `map`),
+/// which must fail.
+fn import_error(f: &Path, text: &str, map: &Path) -> String {
+    let map = ImportMap::from_toml_str(text, map).unwrap();
+    import_log(f, Some(&map), 100.0).unwrap_err().to_string()
+}
+
 /// The import of `raw` at 100 Hz with the default start-pose rule; prints the report.
 fn assemble_at_100_hz(raw: &RawLog) -> (iterdig_io::FieldLog, iterdig_log::ImportReport) {
     let (log, report) = assemble(
@@ -146,7 +153,8 @@ fn bad_csv_value_names_line_and_column() {
         "t,boom_deg,stick,bucket,ub,us,uk\n0,1,2,3,0,0,0\n0.01,1,2,3,0,0,0\n0.02,x1,2,3,0,0,0\n",
     )
     .unwrap();
-    let map = ImportMap::from_toml_str(
+    let e = import_error(
+        &f,
         r#"
 [time]
 column = "t"
@@ -161,16 +169,13 @@ angle = { column = "bucket" }
 command = { column = "uk" }
 "#,
         &dir.join("map.toml"),
-    )
-    .unwrap();
-    let e = import_log(&f, Some(&map), 100.0).unwrap_err().to_string();
+    );
     assert!(
         e.contains("line 4") && e.contains("boom_deg") && e.contains("x1"),
         "{e}"
     );
     // A map without the CSV tables is refused, not guessed around.
-    let empty = ImportMap::from_toml_str("", &dir.join("empty.toml")).unwrap();
-    let e = import_log(&f, Some(&empty), 100.0).unwrap_err().to_string();
+    let e = import_error(&f, "", &dir.join("empty.toml"));
     assert!(e.contains("[time]"), "{e}");
     let e = ImportMap::from_toml_str("[joints.boom]\nangle = { column = \"a\", sign = 2 }\ncommand = { column = \"b\" }\n[joints.stick]\nangle = { column = \"a\" }\ncommand = { column = \"b\" }\n[joints.bucket]\nangle = { column = \"a\" }\ncommand = { column = \"b\" }\n", Path::new("m.toml"))
         .unwrap_err()
@@ -187,19 +192,20 @@ fn mcap_without_the_mapped_joint_names_names_topic_and_time() {
     let log = synthetic_log(1, 20);
     let f = dir.join("run.mcap");
     write_mcap(&f, &ExportRun::new(&log, "ct")).unwrap();
-    let map = ImportMap::from_toml_str(
+    let e = import_error(
+        &f,
         "[mcap]\nnames = [\"swing\", \"arm\", \"bucket_joint\"]\n",
         &dir.join("map.toml"),
-    )
-    .unwrap();
-    let e = import_log(&f, Some(&map), 100.0).unwrap_err().to_string();
+    );
     assert!(
         e.contains("topic `/joint_states`") && e.contains("t = 0.000000 s") && e.contains("swing"),
         "{e}"
     );
-    let map = ImportMap::from_toml_str("[mcap]\ncommand_topic = \"/cmd\"\n", &dir.join("m.toml"))
-        .unwrap();
-    let e = import_log(&f, Some(&map), 100.0).unwrap_err().to_string();
+    let e = import_error(
+        &f,
+        "[mcap]\ncommand_topic = \"/cmd\"\n",
+        &dir.join("m.toml"),
+    );
     assert!(
         e.contains("topic `/cmd`") && e.contains("/iterdig/command"),
         "{e}"

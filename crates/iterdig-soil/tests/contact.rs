@@ -37,6 +37,19 @@ fn with_inclusion(
     s
 }
 
+/// clay-bricks-roots with `rate` inclusions per m² on the default terrain, site `seed`.
+fn clay_with_inclusions(rate: f64, seed: u64) -> SoilSim {
+    let mut soil = load_preset("clay-bricks-roots").unwrap();
+    soil.inclusions.rate = rate;
+    SoilSim::new(
+        soil,
+        &TerrainConfig::default(),
+        BucketParams::default(),
+        seed,
+    )
+    .unwrap()
+}
+
 fn tool(x: f64, z: f64, vx: f64, vz: f64) -> ToolState {
     ToolState {
         tip: [x, z],
@@ -359,9 +372,7 @@ fn heel_resists_descent_and_yields_plastically() {
 
 #[test]
 fn stiffness_bounded_along_a_pass() {
-    let mut soil = load_preset("clay-bricks-roots").unwrap();
-    soil.inclusions.rate = 20.0;
-    let mut s = SoilSim::new(soil, &TerrainConfig::default(), BucketParams::default(), 11).unwrap();
+    let mut s = clay_with_inclusions(20.0, 11);
     // entry, descent, horizontal drag, exit
     drag_line(&mut s, [2.4, Z0 + 0.02], [2.2, Z0 - 0.15]);
     drag_line(&mut s, [2.2, Z0 - 0.15], [1.6, Z0 - 0.2]);
@@ -605,9 +616,7 @@ proptest! {
 
 #[test]
 fn a_snapshot_taken_mid_pass_replays_to_the_same_bits() {
-    let mut soil = load_preset("clay-bricks-roots").unwrap();
-    soil.inclusions.rate = 60.0;
-    let mut s = SoilSim::new(soil, &TerrainConfig::default(), BucketParams::default(), 4).unwrap();
+    let mut s = clay_with_inclusions(60.0, 4);
     drag_line(&mut s, [2.7, Z0 + 0.05], [2.4, Z0 - 0.3]);
     s.end_pass();
     // the second pass, stopped half-way through its drag: terrain, inclusions, bucket

@@ -3,7 +3,7 @@
 //! value and expected range), IK errors, and the JSON outputs.
 
 mod common;
-use common::{argv, exits_with, iterdig};
+use common::{argv, exits_with, iterdig, numbers};
 
 use serde_json::Value;
 use std::path::PathBuf;
@@ -181,12 +181,7 @@ fn unreachable_ik_names_the_coordinates() {
     ));
     assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
-    let q: Vec<f64> = v["q"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
+    let q: Vec<f64> = numbers(&v["q"]);
     let (t1, t2, t3) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
     let x = 1.7 * t1.cos() + 0.9 * t2.cos() + 0.45 * t3.cos();
     let z = 1.7 * t1.sin() + 0.9 * t2.sin() + 0.45 * t3.sin();
@@ -195,24 +190,7 @@ fn unreachable_ik_names_the_coordinates() {
 }
 
 fn matrix(v: &Value) -> Vec<Vec<f64>> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|r| {
-            r.as_array()
-                .unwrap()
-                .iter()
-                .map(|x| x.as_f64().unwrap())
-                .collect()
-        })
-        .collect()
-}
-fn vector(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
+    v.as_array().unwrap().iter().map(numbers).collect()
 }
 
 #[test]
@@ -227,9 +205,9 @@ fn inspect_dynamics_json() {
     let m = matrix(&v["mass_matrix"]);
     assert_eq!((m.len(), m[0].len(), m[1].len(), m[2].len()), (3, 3, 3, 3));
     let (c, g, tau) = (
-        vector(&v["coriolis"]),
-        vector(&v["gravity"]),
-        vector(&v["tau"]),
+        numbers(&v["coriolis"]),
+        numbers(&v["gravity"]),
+        numbers(&v["tau"]),
     );
     assert_eq!((c.len(), g.len(), tau.len()), (3, 3, 3));
     let qdd = [1.0, -2.0, 3.0];
@@ -267,8 +245,8 @@ fn inspect_path_json() {
     let (code, out, err) = iterdig(&["inspect", "path", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
-    let t = vector(&v["time_s"]);
-    let (x, z) = (vector(&v["tip_x"]), vector(&v["tip_z"]));
+    let t = numbers(&v["time_s"]);
+    let (x, z) = (numbers(&v["tip_x"]), numbers(&v["tip_z"]));
     let q = v["q"].as_array().unwrap();
     assert_eq!(t.len(), 801, "8 s at 100 Hz, both ends included");
     assert!(x.len() == t.len() && z.len() == t.len() && q.len() == t.len());
@@ -290,7 +268,7 @@ fn inspect_path_json() {
     );
     // q reproduces the tip by forward kinematics.
     for (i, qi) in q.iter().enumerate().step_by(40) {
-        let qi = vector(qi);
+        let qi = numbers(qi);
         let (t1, t2, t3) = (qi[0], qi[0] + qi[1], qi[0] + qi[1] + qi[2]);
         let xi = 1.7 * t1.cos() + 0.9 * t2.cos() + 0.45 * t3.cos();
         let zi = 1.7 * t1.sin() + 0.9 * t2.sin() + 0.45 * t3.sin();
@@ -379,7 +357,7 @@ fn inspect_arm_json_matches_the_toml() {
             t["inertia_com"].as_float(),
             "{name}"
         );
-        let com = vector(&j["com"]);
+        let com = numbers(&j["com"]);
         let tcom: Vec<f64> = t["com"]
             .as_array()
             .unwrap()
@@ -399,8 +377,8 @@ fn inspect_arm_json_matches_the_toml() {
     );
     assert!((v["total_mass"].as_f64().unwrap() - total).abs() < 1e-9);
     assert!((v["reach"].as_f64().unwrap() - 3.05).abs() < 1e-9);
-    let f = vector(&v["hydraulic_natural_frequency_hz"]);
-    let q = vector(&v["pose"]["q"]);
+    let f = numbers(&v["hydraulic_natural_frequency_hz"]);
+    let q = numbers(&v["pose"]["q"]);
     let oracle = natural_frequencies_from_toml(&cfg, &q);
     for j in 0..3 {
         // Both sides evaluate the same closed form in f64; the oracle's moment arm is a

@@ -2,7 +2,7 @@
 //! `log export`, run as the built binary (issue 13).
 
 mod common;
-use common::{argv, exits_with, iterdig, s, tmp};
+use common::{argv, exits_with, iterdig, numbers, s, tmp};
 
 /// This file's temporary folders: `iterdig-cli-logs-<pid>-<name>`.
 const P: &str = "cli-logs";
@@ -173,12 +173,7 @@ fn live_replay_and_trench_write_their_runs_as_mcap() {
         .iter()
         .map(|p| p.as_u64().unwrap() as usize)
         .collect();
-    let cuts: Vec<f64> = r["base_x_m"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
+    let cuts: Vec<f64> = numbers(&r["base_x_m"]);
     let meta = iterdig_log::mcap_io::read_metadata(&trench).unwrap();
     let bases: Vec<f64> = meta["iterdig"]["base_x_m"]
         .split(',')

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{argv, exits_with, iterdig, s, tmp};
+use common::{argv, exits_with, iterdig, numbers, s, tmp};
 use iterdig_io::{read_dataset, read_field_log, write_dataset, write_field_log, Dataset};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -83,14 +83,7 @@ fn machines_at_200_and_50_hz_run_field_extract_replay_table1() {
         ));
         assert_eq!(c, 0, "{rate} Hz replay: {e}");
         let v: Value = serde_json::from_str(&out).unwrap();
-        let rms = |k: &str| -> Vec<f64> {
-            v["controllers"][k]["rms_m"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|x| x.as_f64().unwrap())
-                .collect()
-        };
+        let rms = |k: &str| numbers(&v["controllers"][k]["rms_m"]);
         let (ct, dlc) = (rms("ct"), rms("dlc"));
         assert_eq!((ct.len(), dlc.len()), (3, 3));
         // The DLC learns at either rate: after one recorded pass its RMS is well below

@@ -100,3 +100,15 @@ pub fn exits_with(code: i32, args: &[&str]) -> String {
     assert_eq!(c, code, "iterdig {args:?}: {e}");
     e
 }
+
+/// The numbers of a JSON array.
+///
+/// # Panics
+/// If `v` is not an array of numbers.
+pub fn numbers(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
