@@ -35,8 +35,9 @@ pub trait Controller: Send {
 }
 
 /// Which controller, by name (`"ct"`, `"ilc"`, `"dlc"`, `"vso"`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum ControllerKind {
     /// Computed feedforward F·r plus feedback, no learning.
     Ct,

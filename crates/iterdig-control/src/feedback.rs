@@ -7,6 +7,7 @@
 
 use crate::ControlError;
 use iterdig_model::{Joint3, JOINT_NAMES};
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 fn default_velocity_filter_hz() -> f64 {
@@ -21,17 +22,24 @@ fn default_velocity_filter_hz() -> f64 {
 /// kd = [0.05, 0.05, 0.05]       # cmd·s/rad
 /// velocity_filter_hz = 5.0      # Hz, optional (default 5)
 /// ```
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct FeedbackSettings {
     /// Proportional gains per joint (boom, stick, bucket), normalised command per rad.
-    #[serde(deserialize_with = "iterdig_model::params::exact_array")]
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "iterdig_model::params::exact_array")
+    )]
     pub kp: [f64; 3],
     /// Derivative gains per joint, normalised command per rad/s.
-    #[serde(deserialize_with = "iterdig_model::params::exact_array")]
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "iterdig_model::params::exact_array")
+    )]
     pub kd: [f64; 3],
     /// Cutoff of the causal first-order low-pass on the encoder-difference velocity, Hz.
-    #[serde(default = "default_velocity_filter_hz")]
+    #[cfg_attr(feature = "serde", serde(default = "default_velocity_filter_hz"))]
     pub velocity_filter_hz: f64,
 }
 

@@ -14,6 +14,7 @@ use iterdig_model::signal::{
     central_difference, filtfilt_lowpass_padded, moving_average_centered, Padding,
 };
 use iterdig_model::{InverseModel, Joint3, JointTrajectory};
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 fn default_p() -> [f64; 3] {
@@ -36,31 +37,38 @@ fn default_half_width() -> usize {
 /// lead = 0                   # samples the update is shifted ahead (non-causal lead)
 /// q_filter_hz = 2.0          # optional; zero-phase Q-filter cutoff, absent = off
 /// ```
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct IlcSettings {
     /// Proportional learning gain per joint, cmd/rad.
-    #[serde(
-        default = "default_p",
-        deserialize_with = "iterdig_model::params::exact_array"
+    #[cfg_attr(
+        feature = "serde",
+        serde(
+            default = "default_p",
+            deserialize_with = "iterdig_model::params::exact_array"
+        )
     )]
     pub p: [f64; 3],
     /// Derivative learning gain per joint, cmd·s/rad.
-    #[serde(
-        default = "default_d",
-        deserialize_with = "iterdig_model::params::exact_array"
+    #[cfg_attr(
+        feature = "serde",
+        serde(
+            default = "default_d",
+            deserialize_with = "iterdig_model::params::exact_array"
+        )
     )]
     pub d: [f64; 3],
     /// Half width (samples) of the centred moving average smoothing q̃̇.
-    #[serde(default = "default_half_width")]
+    #[cfg_attr(feature = "serde", serde(default = "default_half_width"))]
     pub velocity_half_width: usize,
     /// Shift of the update, samples: Δu(i) uses the error at i + lead (held at the end).
-    #[serde(default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub lead: usize,
     /// Cutoff (Hz) of the optional zero-phase Q-filter (forward–backward 2nd-order
     /// Butterworth, amplitude gain 1/2 at the cutoff); `None` = no filter. Must be below
     /// the Nyquist frequency 1/(2·dt).
-    #[serde(default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub q_filter_hz: Option<f64>,
 }
 

@@ -16,6 +16,17 @@
 //! Conventions: SI units (rad, rad/s); valve commands normalised and clamped to
 //! [-1, 1] before they are sent; per-joint vectors (boom, stick, bucket); the tick
 //! period is the reference's `dt`; passes are numbered from 1. See `docs/control.md`.
+//!
+//! ## Features
+//!
+//! * `serde` (default): `Serialize`/`Deserialize` of every settings struct, of
+//!   [`ControllerKind`] and of the convergence report, and the settings file reader
+//!   ([`parse_settings`], [`read_settings_file`], [`ControllerSettings::builtin`];
+//!   serde + toml). Without it (`default-features = false`), the laws depend on
+//!   `iterdig-model` (itself without serde), nalgebra and thiserror only: a controller
+//!   on a real arm builds its settings in code ([`IlcSettings`], [`DlcSettings`],
+//!   [`VsoSettings`], [`FeedbackSettings`]) and checks them with their `validate`.
+//!   `cargo check -p iterdig-control --no-default-features` is part of CI.
 
 // Per-joint numeric loops index several arrays at once.
 #![allow(clippy::needless_range_loop)]
@@ -39,8 +50,10 @@ pub use error::ControlError;
 pub use feedback::{clamp_command, FeedbackSettings, PdFeedback};
 pub use ilc::{pd_learning_increment, IlcController, IlcSettings};
 pub use lifted::{check_convergence, toeplitz_lower, ConvergenceReport};
+pub use settings::ControllerSettings;
+#[cfg(feature = "serde")]
 pub use settings::{
-    parse_settings, read_settings_file, ControllerSettings, SettingsFile, SHIPPED_CONTROLLERS_NAME,
+    parse_settings, read_settings_file, SettingsFile, SHIPPED_CONTROLLERS_NAME,
     SHIPPED_CONTROLLERS_TOML,
 };
 pub use vso::{VsObserver, VsoController, VsoJointSettings, VsoSettings};

@@ -10,6 +10,7 @@
 
 use crate::ilc::pd_learning_increment;
 use nalgebra::DMatrix;
+#[cfg(feature = "serde")]
 use serde::Serialize;
 
 /// Lower-triangular N×N Toeplitz matrix with `markov[m]` on the m-th sub-diagonal
@@ -77,7 +78,8 @@ fn pd_learning_matrix_ma(n: usize, half_width: usize) -> DMatrix<f64> {
 }
 
 /// Convergence of the iteration e_{k+1} = M·e_k.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize))]
 pub struct ConvergenceReport {
     /// ρ(M), largest eigenvalue modulus (NaN if the eigen-solver did not converge).
     pub spectral_radius: f64,

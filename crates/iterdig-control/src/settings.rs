@@ -13,20 +13,27 @@
 //! (the machine's `1 / path.sample_rate_hz`), which is why parsing takes it.
 
 use crate::{ControlError, DlcSettings, IlcSettings, VsoSettings};
+#[cfg(feature = "serde")]
 use iterdig_model::text::escape_control;
+#[cfg(feature = "serde")]
 use iterdig_model::toml_lines::{line_of_key, with_source_line};
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
+#[cfg(feature = "serde")]
 use std::path::Path;
 
 /// The controller settings shipped with iterdig (`configs/controllers.toml`: tuned on
 /// cut A, then frozen).
+#[cfg(feature = "serde")]
 pub const SHIPPED_CONTROLLERS_TOML: &str = include_str!("../../../configs/controllers.toml");
 /// Name of the shipped settings in messages.
+#[cfg(feature = "serde")]
 pub const SHIPPED_CONTROLLERS_NAME: &str = "configs/controllers.toml (built in)";
 
 /// Settings of the learning controllers and the VSO (`configs/controllers.toml`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct ControllerSettings {
     /// PD-type ILC.
     pub ilc: IlcSettings,
@@ -38,6 +45,7 @@ pub struct ControllerSettings {
 
 /// A settings file as read: the settings, and the dotted keys (or whole tables) it
 /// left out, which keep the shipped values.
+#[cfg(feature = "serde")]
 #[derive(Clone, Debug, PartialEq)]
 pub struct SettingsFile {
     /// The settings, validated.
@@ -51,6 +59,7 @@ impl ControllerSettings {
     /// The shipped settings ([`SHIPPED_CONTROLLERS_TOML`]). They are valid at every
     /// sample rate a machine file accepts (10–10 000 Hz; tested); a caller running at
     /// another rate checks them with [`ControllerSettings::validate`].
+    #[cfg(feature = "serde")]
     pub fn builtin() -> Self {
         toml::from_str(SHIPPED_CONTROLLERS_TOML).expect("the shipped controller settings parse")
     }
@@ -65,12 +74,14 @@ impl ControllerSettings {
     }
 
     /// [`parse_settings`] without the list of keys taken from the shipped file.
+    #[cfg(feature = "serde")]
     pub fn from_toml_str(text: &str, file: &str, dt: f64) -> Result<Self, ControlError> {
         parse_settings(text, file, dt).map(|f| f.settings)
     }
 }
 
 /// Reads a settings file ([`parse_settings`]); `dt` is the controllers' sample period, s.
+#[cfg(feature = "serde")]
 pub fn read_settings_file(path: &Path, dt: f64) -> Result<SettingsFile, ControlError> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| ControlError::SettingsFile {
@@ -85,6 +96,7 @@ pub fn read_settings_file(path: &Path, dt: f64) -> Result<SettingsFile, ControlE
 /// names the text in messages. Keys and tables the text leaves out keep the shipped
 /// values ([`SettingsFile::from_shipped`] lists them); unknown keys, wrong types and
 /// values out of range are errors naming file, line, key, value and range.
+#[cfg(feature = "serde")]
 pub fn parse_settings(text: &str, file: &str, dt: f64) -> Result<SettingsFile, ControlError> {
     let err = |line: usize, message: String| ControlError::SettingsFile {
         file: escape_control(file).into_owned(),
@@ -139,6 +151,7 @@ pub fn parse_settings(text: &str, file: &str, dt: f64) -> Result<SettingsFile, C
 }
 
 /// Puts every key of `top` into `base`, recursing into tables both have.
+#[cfg(feature = "serde")]
 fn overlay(base: &mut toml::Table, top: toml::Table) {
     for (k, v) in top {
         match (base.get_mut(&k), v) {
@@ -152,6 +165,7 @@ fn overlay(base: &mut toml::Table, top: toml::Table) {
 
 /// The dotted keys of `shipped` that `user` leaves out: a whole table when the user has
 /// none of it, else its missing keys.
+#[cfg(feature = "serde")]
 fn missing_keys(shipped: &toml::Table, user: &toml::Table, prefix: &str, out: &mut Vec<String>) {
     for (k, v) in shipped {
         let dotted = if prefix.is_empty() {

@@ -30,14 +30,16 @@ use crate::feedback::{check_pos, clamp_command, FeedbackSettings};
 use crate::ControlError;
 use iterdig_model::{InverseModel, Joint3, JointTrajectory, JOINT_NAMES};
 use nalgebra::Matrix3;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// Largest number of RK4 sub-steps per tick accepted.
 pub const MAX_SUBSTEPS: usize = 20_000;
 
 /// Parameters of the observer of one joint.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct VsoJointSettings {
     /// Model "mass" m, cmd·s²/rad (> 0).
     pub m: f64,
@@ -182,17 +184,18 @@ impl Default for VsoJointSettings {
 /// gamma_e = 0.02
 /// # [vso.stick], [vso.bucket] likewise
 /// ```
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct VsoSettings {
     /// Boom observer.
-    #[serde(default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub boom: VsoJointSettings,
     /// Stick observer.
-    #[serde(default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub stick: VsoJointSettings,
     /// Bucket observer.
-    #[serde(default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub bucket: VsoJointSettings,
 }
 

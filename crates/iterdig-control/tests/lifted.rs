@@ -234,7 +234,7 @@ fn c_stable_but_not_monotone_classic_example() {
         peak.0,
         k_small
     );
-    // references.md: ~1e10-fold growth by iteration ~12 (here 1.2e11 at pass 13)
+    // The classic transient-growth example: ~1e10-fold by iteration ~12 (here 1.2e11 at pass 13)
     assert!(peak.1 / e0 > 1e9 && (8..=20).contains(&peak.0));
     assert!(k_small.is_some(), "the iteration eventually converges");
 }

@@ -27,6 +27,16 @@
 //! Errors ([`ExperimentError`]) keep bad input apart from failed simulations and I/O;
 //! progress goes through the [`Progress`] trait. With the default `parallel`
 //! feature, independent runs use rayon; results are the same bits either way.
+//!
+//! ## Features
+//!
+//! * `parallel` (default): independent runs (cuts × laws, sites, grid points) on
+//!   rayon's thread pool; without it they run one after the other, to the same bits.
+//! * `parquet` (default): `sweep` also writes `rows.parquet` beside `rows.csv`
+//!   ([`sweep_parquet`]; the parquet crate's column writer, no Arrow, no codecs).
+//!
+//! The workspace names this crate without its default features, so each member chooses
+//! them; a user's `Cargo.toml` gets both unless it says `default-features = false`.
 
 pub mod error;
 pub mod extraction;

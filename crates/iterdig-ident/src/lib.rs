@@ -26,6 +26,11 @@
 //! relative precision, and check a fit by the tracking of a held-out pass.
 //!
 //! Everything else in the machine file is taken from the base file unchanged.
+//!
+//! ## Features
+//!
+//! * `parallel` (default): the Jacobian columns of Levenberg–Marquardt are evaluated
+//!   on rayon's thread pool; the fit is the same bits at any thread count.
 
 pub mod lm;
 mod machine_file;

@@ -29,12 +29,14 @@ use crate::kinematics::forward_kinematics;
 use crate::path::CutReference;
 use crate::trajectory::{InverseModel, Joint3, JointTrajectory, JOINT_NAMES};
 use crate::MachineModel;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
 /// Settings of the excitation path.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Deserialize, Serialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
 pub struct ExcitationParams {
     /// Total duration T, s.
     pub duration: f64,

@@ -8,6 +8,14 @@
 //!
 //! Nothing here integrates time: the simulator lives in `iterdig-sim` and the control
 //! laws in `iterdig-control`, which both depend on this crate only.
+//!
+//! ## Features
+//!
+//! * `serde` (default): `Serialize`/`Deserialize` of the parameter structs (the tables
+//!   of a machine file), the strict array reader [`params::exact_array`] and TOML error
+//!   locations ([`params::TomlIssue::of`], [`params::toml_key_at`]; serde + toml).
+//!   Without it the crate depends on nalgebra and thiserror only (parameters built in
+//!   code); `cargo check -p iterdig-model --no-default-features` is part of CI.
 
 pub mod actuator;
 pub mod dynamics;

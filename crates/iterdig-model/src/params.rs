@@ -6,6 +6,7 @@
 //! non-physical value with its key, value and expected range, so the CLI can print a
 //! message a user can act on.
 
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// A rejected parameter: dotted key (as in the TOML file), the value, the expectation.
@@ -78,15 +79,16 @@ fn range_text(open: &str, lo: f64, hi: f64, close: &str, unit: &str) -> String {
 
 /// One rigid link of the planar arm, in its own frame (x from its joint to the next
 /// joint, or to the bucket tip for the bucket; z completing a right-handed planar frame).
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Deserialize, Serialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct LinkParams {
     /// Joint-to-joint (or joint-to-tip) length, m.
     pub length: f64,
     /// Mass including the share of cylinders and pins carried by the link, kg.
     pub mass: f64,
     /// Centre of mass [x, z] in the link frame, m.
-    #[serde(deserialize_with = "exact_array")]
+    #[cfg_attr(feature = "serde", serde(deserialize_with = "exact_array"))]
     pub com: [f64; 2],
     /// Moment of inertia about the centre of mass, about the axis normal to the plane, kg·m².
     pub inertia_com: f64,
@@ -146,8 +148,9 @@ impl LinkParams {
 }
 
 /// The three links, boom → stick → bucket.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Deserialize, Serialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Links {
     /// Boom: joint q1 relative to the base (base x axis horizontal).
     pub boom: LinkParams,
@@ -165,8 +168,9 @@ impl Links {
 }
 
 /// Rigid-body arm: links and gravity.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Deserialize, Serialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct ArmParams {
     /// Gravitational acceleration, m/s², acting along −z.
     pub gravity: f64,
@@ -196,8 +200,9 @@ impl ArmParams {
 /// `ratio` = 1 is a direct pin triangle (boom, stick); the bucket's four-bar linkage
 /// is replaced by an equivalent lever with transmission ratio < 1 (documented in
 /// `docs/model.md`).
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Deserialize, Serialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct CylinderParams {
     /// Piston (bore) diameter, m.
     pub bore: f64,
@@ -226,7 +231,7 @@ pub struct CylinderParams {
     /// Spool dead band (overlap) d, normalised spool travel: the orifices open only
     /// for |x| > d, with opening |x| − d. Optional in the file, default 0 (critically
     /// centred valve); `iterdig identify` fits it.
-    #[serde(default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub dead_band: f64,
 }
 
@@ -297,8 +302,9 @@ impl CylinderParams {
 }
 
 /// The three cylinders.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Deserialize, Serialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Cylinders {
     /// Boom cylinder.
     pub boom: CylinderParams,
@@ -316,8 +322,9 @@ impl Cylinders {
 }
 
 /// Supply, fluid, servo-valves and end-of-stroke stops shared by all cylinders.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Deserialize, Serialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct HydraulicParams {
     /// Accumulator (supply) pressure, Pa.
     pub supply_pressure: f64,
@@ -412,6 +419,7 @@ impl HydraulicParams {
 /// Every array of a machine, settings or soil file uses this instead
 /// (`#[serde(deserialize_with = "iterdig_model::params::exact_array")]`); a wrong
 /// length is reported as `expected exactly N numbers, found M` with the array's line.
+#[cfg(feature = "serde")]
 pub fn exact_array<'de, D, const N: usize>(d: D) -> Result<[f64; N], D::Error>
 where
     D: serde::Deserializer<'de>,
@@ -456,8 +464,10 @@ where
 }
 
 /// One array element of any TOML type: the number, or what it is instead.
+#[cfg(feature = "serde")]
 struct Element(Result<f64, &'static str>);
 
+#[cfg(feature = "serde")]
 impl<'de> serde::Deserialize<'de> for Element {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         use serde::de::{IgnoredAny, MapAccess, SeqAccess, Visitor};
@@ -519,6 +529,7 @@ impl std::fmt::Display for TomlIssue {
     }
 }
 
+#[cfg(feature = "serde")]
 impl TomlIssue {
     /// Locates a deserialization error of `text`: its line and its full dotted key.
     pub fn of(text: &str, err: &toml::de::Error) -> Self {
@@ -539,6 +550,7 @@ impl TomlIssue {
 /// value of `text` whose span covers `span`; `None` if the text does not parse or no
 /// key covers it. Works for table headers, dotted keys and inline tables alike, since it
 /// walks the parsed document rather than the lines.
+#[cfg(feature = "serde")]
 pub fn toml_key_at(text: &str, span: std::ops::Range<usize>) -> Option<String> {
     use toml::de::{DeTable, DeValue};
     fn walk(

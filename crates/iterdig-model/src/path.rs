@@ -25,11 +25,13 @@
 use crate::kinematics::{inverse_kinematics, ArmModel, IkError, Point2};
 use crate::trajectory::JointTrajectory;
 use nalgebra::Vector3;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the reference cut (TOML table `[path]`).
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Deserialize, Serialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct CutPathParams {
     /// Height of the undisturbed terrain surface relative to the boom pivot, m.
     pub ground_z: f64,
