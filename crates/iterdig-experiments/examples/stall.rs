@@ -23,13 +23,11 @@ use iterdig_experiments::field::run_field;
 use iterdig_experiments::law::{FnLaw, Law};
 use iterdig_experiments::live::live_trials;
 use iterdig_experiments::setup::load_soil;
+use iterdig_experiments::stall::stall_passes;
 use iterdig_experiments::{Context, NoProgress};
-use iterdig_model::dynamics::gravity_torques;
-use iterdig_model::kinematics::tip_jacobian;
 use iterdig_model::rng::derive_seed;
 use iterdig_model::Joint3;
 use iterdig_sim::MachineConfig;
-use nalgebra::Vector2;
 
 /// Base seed, sites and passes of `iterdig live` (its defaults).
 const SEED: u64 = 9;
@@ -63,14 +61,6 @@ fn main() -> Res<()> {
     Ok(())
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 fn force_balance(
     ctx: &Context,
     soil: &iterdig_soil::SoilParams,
@@ -83,41 +73,20 @@ fn force_balance(
         kind.name()
     );
     let run = run_field(ctx, kind, soil, seed, PASSES)?;
-    let m = &ctx.machine;
     println!(
         "pass  stall%  tip x (m)  tip z (m)  |F| (kN)  stick τ/limit  bucket τ/limit  boom τ/limit"
     );
-    for log in &run.logs {
-        let n = log.u.len();
-        let (mut xs, mut zs, mut fs) = (vec![], vec![], vec![]);
-        let mut ratio = [vec![], vec![], vec![]];
-        for i in 1..n {
-            let v = (log.tip[i] - log.tip[i - 1]).norm() / log.dt;
-            if log.u[i][1] > -1.0 || v >= 0.02 {
-                continue;
-            }
-            let q = log.q[i];
-            let f: Vector2<f64> = log.soil_force[i];
-            let tau = gravity_torques(&m.arm, &q) - tip_jacobian(&m.arm, &q).transpose() * f;
-            let (pos, neg) = m.actuators.torque_limits(&q);
-            for j in 0..3 {
-                let lim = if tau[j] >= 0.0 { pos[j] } else { neg[j] };
-                ratio[j].push(tau[j] / lim);
-            }
-            xs.push(log.tip[i].x);
-            zs.push(log.tip[i].y);
-            fs.push(f.norm() / 1e3);
-        }
+    for p in stall_passes(ctx, &run) {
         println!(
             "{:>4}  {:>6.1}  {:>9.2}  {:>9.2}  {:>8.2}  {:>13.3}  {:>14.3}  {:>12.3}",
-            log.pass,
-            100.0 * xs.len() as f64 / n as f64,
-            median(xs),
-            median(zs),
-            median(fs),
-            median(ratio[1].clone()),
-            median(ratio[2].clone()),
-            median(ratio[0].clone()),
+            p.pass,
+            100.0 * p.fraction,
+            p.tip_m[0],
+            p.tip_m[1],
+            p.soil_force_n / 1e3,
+            p.torque_ratio[1],
+            p.torque_ratio[2],
+            p.torque_ratio[0],
         );
     }
     println!(

@@ -54,6 +54,7 @@ pub mod sensitivity;
 mod serde_by_name;
 pub mod setup;
 pub mod speed;
+pub mod stall;
 pub mod stats;
 pub mod sweep;
 #[cfg(feature = "parquet")]
