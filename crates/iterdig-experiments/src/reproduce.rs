@@ -171,8 +171,15 @@ impl SweepSizes {
     };
 }
 
-/// Soils of the sweep section: the two soils of the paper's cuts (A/B and C/D).
-pub const SWEEP_SOILS: [&str; 2] = ["sandy-clay-loam", "clay-bricks-roots"];
+/// Soils of the sweep section: every shipped preset (issue 12: ≥ 200 sites per
+/// shipped soil), in `iterdig_soil::SoilPreset::names` order: the two soils of the
+/// paper's cuts (A/B and C/D) first.
+pub const SWEEP_SOILS: [&str; 4] = [
+    "sandy-clay-loam",
+    "clay-bricks-roots",
+    "loose-sand",
+    "compacted-clay",
+];
 /// Base seed of the sweep section's sites (not the paper cuts' seeds).
 pub const SWEEP_SEED: u64 = 12;
 /// The mismatch axis of the sweep section: F's valve gains against the plant's.
@@ -189,7 +196,7 @@ pub struct SweepPart {
 }
 
 /// The sweep section of the reproduction (issue 12): Table I over seeded sites of
-/// both paper soils (ILC, DLC, VSO; M = 8, R = 4), and over F's valve-gain error on
+/// every shipped soil (ILC, DLC, VSO; M = 8, R = 4), and over F's valve-gain error on
 /// sandy-clay-loam.
 pub struct SweepSection {
     /// Sites × [`SWEEP_SOILS`], no mismatch.
@@ -251,4 +258,15 @@ pub fn sweep_section(
             vec![MismatchAxis::parse(SWEEP_MISMATCH)?],
         )?,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_sweep_section_covers_every_shipped_soil() {
+        assert_eq!(
+            super::SWEEP_SOILS.to_vec(),
+            iterdig_soil::SoilPreset::names()
+        );
+    }
 }

@@ -234,9 +234,10 @@ mod tests {
         assert!(ci[0] >= 1.0 && ci[1] <= 10.0);
     }
 
-    /// Against scipy 1.x: `scipy.stats.wilcoxon(x, y, zero_method="wilcox",
+    /// Against scipy: `scipy.stats.wilcoxon(x, y, zero_method="wilcox",
     /// correction=False, method="approx")` printed (statistic, pvalue) below (ties,
-    /// zero differences and a half-integer statistic included).
+    /// zero differences and a half-integer statistic included); re-run with scipy
+    /// 1.17.1, which prints these digits exactly.
     #[test]
     fn wilcoxon_matches_scipy() {
         let cases: [(&[f64], &[f64], f64, f64); 3] = [
