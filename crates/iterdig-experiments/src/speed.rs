@@ -51,6 +51,32 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// The sweep of `sweep_sites_per_s` (and of the divan bench `sweep_site`): sites
+/// 0..[`SWEEP_SITES_TIMED`], seed 1, sandy-clay-loam, ILC, DLC and the VSO, M = 8 field
+/// passes, R = 4 repeats, no mismatch; `plant_toml` is the machine file's text and name.
+pub fn sweep_bench_plan(plant_toml: (&str, &str)) -> Result<crate::sweep::SweepPlan> {
+    crate::sweep::SweepPlan::new(
+        crate::sweep::SweepSettings {
+            sites: SWEEP_SITES_TIMED as u64,
+            seed: 1,
+            soils: vec![iterdig_soil::DEFAULT_PRESET.to_string()],
+            controllers: vec![
+                ControllerKind::Ilc,
+                ControllerKind::Dlc,
+                ControllerKind::Vso,
+            ],
+            passes: 8,
+            repeat: 4,
+            mismatch: Vec::new(),
+            sustain_tolerance_m: crate::sweep::DEFAULT_SUSTAIN_TOLERANCE_M,
+            shard: crate::sweep::Shard::ALL,
+        },
+        plant_toml,
+        None,
+        crate::setup::ControllerSettings::builtin(),
+    )
+}
+
 /// Runs the speed bench; `repeats` sets the number of timed repetitions (of the sweep
 /// site: [`SWEEP_SITES_TIMED`]); `plant_toml` is the text and name of `cfg`'s file.
 pub fn run(cfg: &MachineConfig, plant_toml: (&str, &str), repeats: usize) -> Result<BenchReport> {
@@ -129,26 +155,7 @@ pub fn run(cfg: &MachineConfig, plant_toml: (&str, &str), repeats: usize) -> Res
     }
     let pass_s = median(pass);
     let duration = (r.len() - 1) as f64 * dt;
-    let plan = crate::sweep::SweepPlan::new(
-        crate::sweep::SweepSettings {
-            sites: SWEEP_SITES_TIMED as u64,
-            seed: 1,
-            soils: vec![iterdig_soil::DEFAULT_PRESET.to_string()],
-            controllers: vec![
-                ControllerKind::Ilc,
-                ControllerKind::Dlc,
-                ControllerKind::Vso,
-            ],
-            passes: 8,
-            repeat: 4,
-            mismatch: Vec::new(),
-            sustain_tolerance_m: crate::sweep::DEFAULT_SUSTAIN_TOLERANCE_M,
-            shard: crate::sweep::Shard::ALL,
-        },
-        plant_toml,
-        None,
-        crate::setup::ControllerSettings::builtin(),
-    )?;
+    let plan = sweep_bench_plan(plant_toml)?;
     let mut site = Vec::with_capacity(SWEEP_SITES_TIMED);
     for k in 0..SWEEP_SITES_TIMED as u64 {
         let t = Instant::now();

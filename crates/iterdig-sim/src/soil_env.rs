@@ -45,7 +45,8 @@ impl Environment for SoilSim {
     }
 
     fn substep(&mut self, tool: &ToolKinematics, h: f64) {
-        self.relax(&tool_state(tool), h);
+        // The mobilisation reads the edge velocity only (no rake, no atan2).
+        self.relax_at(tool.tip_vel.x, h);
     }
 }
 
@@ -79,7 +80,6 @@ impl Environment for OffsetSoil<'_> {
     }
 
     fn substep(&mut self, tool: &ToolKinematics, h: f64) {
-        let s = self.world(tool);
-        self.soil.relax(&s, h);
+        self.soil.relax_at(tool.tip_vel.x, h);
     }
 }

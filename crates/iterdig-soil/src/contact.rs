@@ -26,7 +26,7 @@
 //! Geometry: x forward from the machine, z up; the bucket is dragged toward the machine
 //! (−x) when cutting, its lip faces −x and its heel (bottom) trails at +x.
 
-use crate::fee::{bearing_factors, fee_force_fast};
+use crate::fee::{bearing_factors, fee_force_trig};
 use crate::inclusions::{
     bump, generate, sphere_parts, Inclusion, InclusionStatus, InclusionType, ROOT_STIFFNESS,
 };
@@ -230,6 +230,82 @@ pub struct SoilModel {
     soil: Arc<SoilParams>,
     terrain: TerrainConfig,
     bucket: BucketParams,
+    /// Terms of [`SoilModel::force`] that depend on the model alone, computed once.
+    pre: Precomputed,
+}
+
+/// The parts of the contact force that depend only on the model, computed once by
+/// [`SoilModel::new`] with the same operations [`SoilModel::force`] would apply, so
+/// that using them gives the same bits: the fill's surcharge area w·C^{1/3}, tan φ of
+/// the loose soil (heap), and the terms of the undisturbed soil's strength, which is
+/// what [`Terrain::strength`] returns, bit for bit, wherever nobody has cut, filled or
+/// compacted (a first pass, the face ahead of the edge). A strength read elsewhere is
+/// a blend and gets its terms computed as before; the match is on the bits of φ and δ.
+#[derive(Clone, Debug, PartialEq)]
+struct Precomputed {
+    /// b.width · C^{1/3} (m²), C = max(capacity, 1e-6).
+    fill_area: f64,
+    /// tan φ of the loose soil.
+    tan_phi_loose: f64,
+    /// φ of the undisturbed soil and its (sin, cos).
+    phi: f64,
+    sc_phi: (f64, f64),
+    /// Terzaghi local-shear factors (N_c, N_q, N_γ) at φ* = atan(2/3·tan φ).
+    bearing: (f64, f64, f64),
+    /// δ of the undisturbed soil and its tangent.
+    delta: f64,
+    tan_delta: f64,
+}
+
+impl Precomputed {
+    fn new(soil: &SoilParams, bucket: &BucketParams) -> Self {
+        let u = &soil.undisturbed;
+        Precomputed {
+            fill_area: bucket.width * bucket.capacity.max(1e-6).cbrt(),
+            tan_phi_loose: soil.loose.phi.tan(),
+            phi: u.phi,
+            sc_phi: u.phi.sin_cos(),
+            bearing: local_shear_factors(u.phi),
+            delta: u.delta,
+            tan_delta: u.delta.tan(),
+        }
+    }
+
+    /// (sin, cos) φ.
+    #[inline]
+    fn sc_phi(&self, phi: f64) -> (f64, f64) {
+        if phi.to_bits() == self.phi.to_bits() {
+            self.sc_phi
+        } else {
+            phi.sin_cos()
+        }
+    }
+
+    /// [`local_shear_factors`] of φ.
+    #[inline]
+    fn bearing(&self, phi: f64) -> (f64, f64, f64) {
+        if phi.to_bits() == self.phi.to_bits() {
+            self.bearing
+        } else {
+            local_shear_factors(phi)
+        }
+    }
+
+    /// tan δ.
+    #[inline]
+    fn tan_delta(&self, delta: f64) -> f64 {
+        if delta.to_bits() == self.delta.to_bits() {
+            self.tan_delta
+        } else {
+            delta.tan()
+        }
+    }
+}
+
+/// Terzaghi's bearing factors for local shear, at φ* = atan(2/3·tan φ).
+#[inline]
+fn local_shear_factors(phi: f64) -> (f64, f64, f64) {
+    bearing_factors((2.0 / 3.0 * phi.tan()).atan())
 }
 
 /// Everything of the soil that changes during a simulation (MuJoCo's `mjData`, Drake's
@@ -402,6 +478,7 @@ impl SoilModel {
         range("heap_height", b.heap_height, 0.0, 2.0, "m")?;
         range("bucket_length", b.bucket_length, 0.0, 2.0, "m")?;
         Ok(SoilModel {
+            pre: Precomputed::new(&soil, &bucket),
             soil: Arc::new(soil),
             terrain: *terrain,
             bucket,
@@ -456,8 +533,7 @@ impl SoilModel {
     /// and height h = √(2·A·tan φ_l), mean pressure ρ_l·g·h/2 (Pa).
     #[inline]
     fn surcharge(&self, data: &SoilData) -> f64 {
-        let b = &self.bucket;
-        let q_fill = data.fill_mass() * G / (b.width * b.capacity.max(1e-6).cbrt());
+        let q_fill = data.fill_mass() * G / self.pre.fill_area;
         q_fill + self.heap_pressure(data)
     }
 
@@ -469,7 +545,7 @@ impl SoilModel {
         }
         let l = &self.soil.loose;
         let a = data.heap_mass / (l.density * self.bucket.width);
-        let h = (2.0 * a * l.phi.tan()).sqrt();
+        let h = (2.0 * a * self.pre.tan_phi_loose).sqrt();
         0.5 * l.density * G * h
     }
 
@@ -501,8 +577,7 @@ impl SoilModel {
     #[inline]
     fn bearing_yield(&self, s: &SoilStrength, overburden_depth: f64) -> f64 {
         let b = &self.bucket;
-        let phi = (2.0 / 3.0 * s.phi.tan()).atan();
-        let (nc, nq, ng) = bearing_factors(phi);
+        let (nc, nq, ng) = self.pre.bearing(s.phi);
         let rg = s.density * G;
         let q_ult = 2.0 / 3.0 * s.cohesion * nc
             + rg * overburden_depth.max(0.0) * nq
@@ -545,10 +620,18 @@ impl SoilModel {
         let s = data.terrain.strength(xa, d);
         if d > 1e-7 && drag > 0.0 {
             let alpha = self.rake(tool.rake, &s);
-            let (fpw, beta) = fee_force_fast(&s, d, alpha, vx.abs(), q);
+            let (sn, cs) = (alpha + s.delta).sin_cos();
+            let (fpw, beta) = fee_force_trig(
+                &s,
+                d,
+                alpha.sin_cos(),
+                (sn, cs),
+                self.pre.sc_phi(s.phi),
+                vx.abs(),
+                q,
+            );
             let w_eff = b.width + b.side_crescent * d / beta.tan();
             let f = fpw * w_eff * drag;
-            let (sn, cs) = (alpha + s.delta).sin_cos();
             out.cut_fx = f * sn; // resists motion toward −x
             out.cut_fz = -f * cs; // McKyes V > 0 pulls the tool down
             out.beta = beta;
@@ -556,7 +639,7 @@ impl SoilModel {
         // --- heap pushed ahead of a full bucket (bulldozing): its weight slides on the
         // soil ahead with the loose soil's internal friction, only while dragging.
         if data.heap_mass > 0.0 && drag > 0.0 {
-            out.heap_fx = data.heap_mass * G * self.soil.loose.phi.tan() * drag;
+            out.heap_fx = data.heap_mass * G * self.pre.tan_phi_loose * drag;
         }
 
         // --- heel bearing on the floor -------------------------------------------
@@ -576,7 +659,7 @@ impl SoilModel {
             // removes the elastic rebound.
             let n = (elastic - b.floor_damping * tool.tip_vel[1] * fade).clamp(0.0, y.max(0.0));
             out.bearing = n;
-            out.bearing_fx = -sh.delta.tan() * n * data.mobil_heel;
+            out.bearing_fx = -self.pre.tan_delta(sh.delta) * n * data.mobil_heel;
         }
 
         // --- inclusions --------------------------------------------------------------
@@ -619,8 +702,14 @@ impl SoilModel {
     /// backing off (vx > 0): μ ← max(0, μ − vx·h/δ_m) (elastic unloading);
     /// heel friction (Dahl): m ← s + (m − s)·e^{−|vx|h/δ_h}, s = sign(vx).
     pub fn relax(&self, data: &mut SoilData, tool: &ToolState, h: f64) {
+        self.relax_at(data, tool.tip_vel[0], h);
+    }
+
+    /// [`SoilModel::relax`] given only what it reads of the tool, the edge velocity
+    /// vx (m/s): a caller need not form the rest of a [`ToolState`] (the rake's atan2)
+    /// after every substep.
+    pub fn relax_at(&self, data: &mut SoilData, vx: f64, h: f64) {
         let b = &self.bucket;
-        let vx = tool.tip_vel[0];
         if !(vx.is_finite() && h > 0.0) {
             return;
         }
@@ -1103,6 +1192,10 @@ impl SoilSim {
     pub fn relax(&mut self, tool: &ToolState, h: f64) {
         self.model.relax(&mut self.state, tool, h);
     }
+    /// [`SoilModel::relax_at`].
+    pub fn relax_at(&mut self, vx: f64, h: f64) {
+        self.model.relax_at(&mut self.state, vx, h);
+    }
     /// [`SoilModel::advance`].
     pub fn advance(&mut self, tool: &ToolState, dt: f64) {
         self.model.advance(&mut self.state, tool, dt);
@@ -1110,5 +1203,49 @@ impl SoilSim {
     /// [`SoilModel::end_pass`].
     pub fn end_pass(&mut self) -> PassStats {
         self.model.end_pass(&mut self.state)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The precomputed terms equal the direct formulas they replace, bit for bit, for
+    /// every shipped soil's undisturbed, loose and compacted strengths (the undisturbed
+    /// one from the table, the others computed) and for a blend.
+    #[test]
+    fn precomputed_terms_equal_the_direct_formulas_bitwise() {
+        let bits3 = |t: (f64, f64, f64)| [t.0.to_bits(), t.1.to_bits(), t.2.to_bits()];
+        for name in crate::soil::SoilPreset::names() {
+            let soil = crate::load_preset(name).unwrap();
+            let bucket = BucketParams::default();
+            let m = SoilModel::new(soil.clone(), &TerrainConfig::default(), bucket).unwrap();
+            let p = &m.pre;
+            assert_eq!(
+                p.fill_area.to_bits(),
+                (bucket.width * bucket.capacity.max(1e-6).cbrt()).to_bits()
+            );
+            assert_eq!(p.tan_phi_loose.to_bits(), soil.loose.phi.tan().to_bits());
+            let u = soil.undisturbed;
+            let blend = u.lerp(&soil.loose, 0.37);
+            for s in [u, soil.loose, soil.compacted(0.5), blend] {
+                let (a, b) = p.sc_phi(s.phi);
+                let (c, d) = s.phi.sin_cos();
+                assert_eq!(
+                    [a.to_bits(), b.to_bits()],
+                    [c.to_bits(), d.to_bits()],
+                    "{name}"
+                );
+                assert_eq!(
+                    bits3(p.bearing(s.phi)),
+                    bits3(bearing_factors((2.0 / 3.0 * s.phi.tan()).atan())),
+                    "{name}"
+                );
+                assert_eq!(p.tan_delta(s.delta).to_bits(), s.delta.tan().to_bits());
+            }
+            // The undisturbed soil is the precomputed one, the blend is not.
+            assert_eq!(p.phi.to_bits(), u.phi.to_bits());
+            assert_ne!(blend.phi.to_bits(), u.phi.to_bits(), "{name}");
+        }
     }
 }

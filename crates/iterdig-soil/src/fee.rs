@@ -277,16 +277,33 @@ pub fn fee_force_fast(
     velocity: f64,
     surcharge: f64,
 ) -> (f64, f64) {
-    let (sa, ca) = alpha.sin_cos();
-    let r = FeeRational::new(
+    fee_force_trig(
         s,
         depth,
-        ca / sa,
+        alpha.sin_cos(),
         (alpha + s.delta).sin_cos(),
         s.phi.sin_cos(),
         velocity,
         surcharge,
-    );
+    )
+}
+
+/// [`fee_force_fast`] given (sin, cos) of α, of α + δ and of φ, for a caller that has
+/// them already (the contact needs (sin, cos)(α + δ) for the force's direction, and
+/// the undisturbed soil's (sin, cos) φ is computed once per model): the same
+/// operations on the same numbers, so the same bits.
+#[inline]
+pub fn fee_force_trig(
+    s: &SoilStrength,
+    depth: f64,
+    sc_alpha: (f64, f64),
+    sc_ad: (f64, f64),
+    sc_phi: (f64, f64),
+    velocity: f64,
+    surcharge: f64,
+) -> (f64, f64) {
+    let (sa, ca) = sc_alpha;
+    let r = FeeRational::new(s, depth, ca / sa, sc_ad, sc_phi, velocity, surcharge);
     let c = match r.c_range() {
         Some((lo, hi)) => r.argmin(lo, hi),
         None => COT_BETA_MIN,
