@@ -132,7 +132,7 @@ pub fn fig8_data(r: &Reproduction) -> Vec<plot::CutRms> {
 }
 
 /// Whether `name` is one of the shipped laws of the replay benchmark.
-fn is_shipped(name: &str) -> bool {
+pub(crate) fn is_shipped(name: &str) -> bool {
     iterdig_experiments::reproduce::SHIPPED_LAWS
         .iter()
         .any(|k| k.name() == name)

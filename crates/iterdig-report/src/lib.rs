@@ -360,6 +360,23 @@ pub fn write_outputs(
         format!("Replay benchmark: every controller gets the same disturbance vectors at the servo input; after the M recorded passes the last vector is repeated for {DEFAULT_REPEAT} passes."),
         "RMS = time-aligned RMS distance between the bucket tip and the reference tip over the pass (docs/benchmark.md).".to_string(),
     ];
+    let extra: Vec<&str> = r
+        .replays
+        .first()
+        .map(|c| {
+            c.runs
+                .iter()
+                .map(|x| x.controller.as_str())
+                .filter(|n| !figures::is_shipped(n))
+                .collect()
+        })
+        .unwrap_or_default();
+    if !extra.is_empty() {
+        notes.push(format!(
+            "Laws replayed beside the shipped four: {} (no paper values; in Table I's rows, Fig. 7 and Fig. 8; the live trials, the trench and the sweeps are the paper's).",
+            extra.join(", ")
+        ));
+    }
     if let Some(m) = r.shipped_match {
         notes.push(format!(
             "Regenerated datasets equal the shipped data/paper files: {}.",

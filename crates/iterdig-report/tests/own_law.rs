@@ -283,6 +283,10 @@ fn own_law_gets_the_whole_reproduction() {
         html.matches("P-ILC-FORGET").count() >= 2,
         "Fig. 7 and Fig. 8 inlined"
     );
+    assert!(
+        html.contains("Laws replayed beside the shipped four: p-ilc-forget"),
+        "the report's note"
+    );
     assert!(done
         .written
         .iter()
