@@ -196,8 +196,8 @@ pub struct SweepPart {
 }
 
 /// The sweep section of the reproduction (issue 12): Table I over seeded sites of
-/// every shipped soil (ILC, DLC, VSO; M = 8, R = 4), and over F's valve-gain error on
-/// sandy-clay-loam.
+/// every shipped soil (ILC, DLC, VSO; M = 8, R = 4), and over the valve-gain error of
+/// F and the VSO's model on sandy-clay-loam.
 pub struct SweepSection {
     /// Sites × [`SWEEP_SOILS`], no mismatch.
     pub sites: SweepPart,

@@ -499,7 +499,7 @@ pub fn fig_sweep_distribution(
                 y_label: "share of sites ≤ x (bars: 95 % CI of the mean)".into(),
                 y_range: Some((-0.06 * (ctrls.len() + 1) as f64, 1.05)),
                 series,
-                legend: LegendPos::LowerRight,
+                legend: LegendPos::Auto,
                 ..Panel::default()
             }
         })
@@ -554,7 +554,7 @@ pub fn fig_sweep_mismatch(
         x_label: x_label.into(),
         y_label: y.into(),
         series,
-        legend: LegendPos::UpperRight,
+        legend: LegendPos::Auto,
         ..Panel::default()
     };
     Figure::grid(

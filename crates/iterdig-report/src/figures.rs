@@ -139,7 +139,8 @@ pub(crate) fn is_shipped(name: &str) -> bool {
 }
 
 /// The figures of the sweep section (issue 12): the distribution of passes needed per
-/// controller and soil, and passes needed / final RMS against F's valve-gain factor.
+/// controller and soil, and passes needed / final RMS against the valve-gain factor of
+/// F and the VSO's model.
 pub fn sweep_figures(s: &SweepSection) -> Vec<NamedFigure> {
     let p = &s.sites;
     let censored = p.summary.censored_at;
@@ -258,12 +259,12 @@ pub fn sweep_figures(s: &SweepSection) -> Vec<NamedFigure> {
         (
             "sweep_mismatch".into(),
             format!(
-                "Sweep — model mismatch: F (F·r, the DLC's F·y, the extraction) built with the cylinders' valve gains × factor while the plant keeps the true ones; {msites} sites of {} per factor, mean with 95 % bootstrap interval. The VSO's m and d stay the shipped settings. Rows in sweep_mismatch/rows.csv.",
+                "Sweep — model mismatch: F (F·r, the DLC's F·y, the extraction) and the VSO's model built with the cylinders' valve gains × factor while the plant keeps the true ones; the VSO's m, d and W are the shipped ones scaled by the valve gain identified on the model over the plant's (manifest.json vso_model, docs/sweeps.md §3); {msites} sites of {} per factor, mean with 95 % bootstrap interval. Rows in sweep_mismatch/rows.csv.",
                 m.manifest.settings.soils.join(", "),
             ),
             plot::fig_sweep_mismatch(
-                "Table I against F's valve-gain error",
-                "valve-gain factor of F (1 = true)",
+                "Table I against the model's valve-gain error",
+                "valve-gain factor of F and the VSO's model (1 = true)",
                 &factors,
                 &curves,
             ),

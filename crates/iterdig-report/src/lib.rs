@@ -86,7 +86,8 @@ pub struct Results {
     /// Datasets, replays (the shipped four, then the extra laws), Table I, live
     /// trials, trench, clay sweep.
     pub reproduction: Reproduction,
-    /// The sweep section (Table I over seeded sites and over F's valve-gain error).
+    /// The sweep section (Table I over seeded sites and over the valve-gain error of F
+    /// and the VSO's model).
     pub sweep: SweepSection,
 }
 
@@ -396,7 +397,7 @@ pub fn write_outputs(
         sweep.sites.summary.text()
     ));
     notes.push(format!(
-        "Sweep over F's valve-gain error (text):\n{}",
+        "Sweep over the valve-gain error of F and the VSO's model (text):\n{}",
         sweep.mismatch.summary.text()
     ));
     let data = plot::ReportData {
