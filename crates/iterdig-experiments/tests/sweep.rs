@@ -107,6 +107,15 @@ fn mismatch_edits_the_value_tree() {
     assert_eq!(c.boom.coulomb, b.boom.coulomb);
     assert_eq!(m.hydraulics.cylinders.boom.coulomb, b.boom.coulomb * 2.0);
     assert_eq!(m.hydraulics.cylinders.stick.viscous, b.stick.viscous * 2.0);
+    // The other examples: the oil's bulk modulus, the spool time constant.
+    let (h, hb) = (p("bulk_modulus", 0.7).unwrap(), &base.hydraulics);
+    assert_eq!(h.hydraulics.bulk_modulus, hb.bulk_modulus * 0.7);
+    assert_eq!(h.hydraulics.valve_time_constant, hb.valve_time_constant);
+    let t = p("valve_time_constant", 2.0).unwrap();
+    assert_eq!(
+        t.hydraulics.valve_time_constant,
+        hb.valve_time_constant * 2.0
+    );
     assert!(p("no_such_key", 1.1).is_err());
     // Validation runs again on the perturbed file.
     assert!(p("links.boom.mass", 1e4).is_err());
