@@ -10,6 +10,12 @@
 //! move along the path, so it is usually the nearest again) and skips every block whose
 //! bound exceeds the best distance found so far by more than a round-off margin
 //! (1e-12 m² + 1e-9 relative, far above the floating-point error of either quantity).
+//! The blocks are grouped again, [`GROUP`] to a box, and a group whose bound exceeds
+//! the margin is skipped whole: its box contains its blocks' boxes, so its computed
+//! bound is at most each of theirs (max, subtraction, product and sum are monotone in
+//! floating point), and a skipped group holds no block the flat scan would evaluate.
+//! A path of 800 points then costs ≈ 7 group bounds and one group's 16 block bounds
+//! per query instead of 50 block bounds.
 //! Every segment that can hold the minimum is evaluated with the same formula as the
 //! brute force and the minimum of a set of floats does not depend on the order it is
 //! taken in, so the result is bit-identical to the brute force (tested).
@@ -18,6 +24,9 @@ use crate::kinematics::Point2;
 
 /// Segments per block.
 pub const BLOCK: usize = 16;
+
+/// Blocks per group.
+pub const GROUP: usize = 8;
 
 /// Squared distance from `p` to the segment [a, b] (a point when a = b), m².
 #[inline]
@@ -39,21 +48,41 @@ pub fn distance2_brute_force(p: &Point2, path: &[Point2]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// A run of segments (a block) or of blocks (a group) with its bounding box.
 #[derive(Clone, Copy, Debug)]
 struct Block {
-    /// First segment (segment i joins points i and i + 1).
+    /// First segment (segment i joins points i and i + 1), or first block of a group.
     start: usize,
-    /// One past the last segment.
+    /// One past the last segment (block).
     end: usize,
     lo: Point2,
     hi: Point2,
 }
 
-/// A polyline with its blocks' bounding boxes, for repeated distance queries.
+impl Block {
+    /// Squared distance from p to the box, m².
+    #[inline]
+    fn bound(&self, p: &Point2) -> f64 {
+        let dx = (self.lo.x - p.x).max(p.x - self.hi.x).max(0.0);
+        let dz = (self.lo.y - p.y).max(p.y - self.hi.y).max(0.0);
+        dx * dx + dz * dz
+    }
+}
+
+/// A polyline with its blocks' and groups' bounding boxes, for repeated distance
+/// queries.
 #[derive(Clone, Debug)]
 pub struct Polyline<'a> {
     points: &'a [Point2],
     blocks: Vec<Block>,
+    groups: Vec<Block>,
+}
+
+/// Whether a box at squared distance `bound` can hold a point nearer than `best` (with
+/// the round-off margin of the module doc).
+#[inline]
+fn may_hold(bound: f64, best: f64) -> bool {
+    bound <= best + 1e-12 + 1e-9 * best
 }
 
 impl<'a> Polyline<'a> {
@@ -69,8 +98,22 @@ impl<'a> Polyline<'a> {
                 let hi = pts.iter().fold(pts[0], |m, p| m.sup(p));
                 Block { start, end, lo, hi }
             })
+            .collect::<Vec<Block>>();
+        let groups = blocks
+            .chunks(GROUP)
+            .enumerate()
+            .map(|(g, bs)| Block {
+                start: g * GROUP,
+                end: g * GROUP + bs.len(),
+                lo: bs.iter().fold(bs[0].lo, |m, b| m.inf(&b.lo)),
+                hi: bs.iter().fold(bs[0].hi, |m, b| m.sup(&b.hi)),
+            })
             .collect();
-        Polyline { points, blocks }
+        Polyline {
+            points,
+            blocks,
+            groups,
+        }
     }
 
     #[inline]
@@ -90,20 +133,20 @@ impl<'a> Polyline<'a> {
         let first = (*hint).min(self.blocks.len() - 1);
         let mut best = self.block_min(&self.blocks[first], p);
         *hint = first;
-        for (k, b) in self.blocks.iter().enumerate() {
-            if k == first {
+        for g in &self.groups {
+            if !may_hold(g.bound(p), best) {
                 continue;
             }
-            let dx = (b.lo.x - p.x).max(p.x - b.hi.x).max(0.0);
-            let dz = (b.lo.y - p.y).max(p.y - b.hi.y).max(0.0);
-            let bound = dx * dx + dz * dz;
-            if bound > best + 1e-12 + 1e-9 * best {
-                continue;
-            }
-            let m = self.block_min(b, p);
-            if m < best {
-                best = m;
-                *hint = k;
+            for k in g.start..g.end {
+                let b = &self.blocks[k];
+                if k == first || !may_hold(b.bound(p), best) {
+                    continue;
+                }
+                let m = self.block_min(b, p);
+                if m < best {
+                    best = m;
+                    *hint = k;
+                }
             }
         }
         best

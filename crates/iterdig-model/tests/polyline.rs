@@ -11,11 +11,12 @@ fn pt() -> impl Strategy<Value = Point2> {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
-    /// Random polylines (repeated points = zero-length segments included) and points.
+    /// Random polylines (repeated points = zero-length segments included; up to 25
+    /// blocks in 4 groups) and points.
     #[test]
     fn distance_equals_brute_force(
-        mut path in prop::collection::vec(pt(), 0..120),
-        dup in prop::collection::vec(0usize..120, 0..10),
+        mut path in prop::collection::vec(pt(), 0..400),
+        dup in prop::collection::vec(0usize..400, 0..10),
         queries in prop::collection::vec(pt(), 1..40),
         hint0 in 0usize..20,
     ) {
