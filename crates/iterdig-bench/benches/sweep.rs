@@ -1,4 +1,4 @@
-//! `cargo bench -p iterdig-experiments`: one site of `iterdig sweep` on one thread, the
+//! `cargo bench -p iterdig-bench`: one site of `iterdig sweep` on one thread, the
 //! figure `sweep_sites_per_s` of `iterdig bench --json` (8 `ct` passes in
 //! sandy-clay-loam, the extraction (11), ILC, DLC and the VSO over 12 passes each), and
 //! the extraction of one recorded field pass alone (Savitzky–Golay q, q̇, q̈ and the
