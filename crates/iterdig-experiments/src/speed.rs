@@ -51,6 +51,22 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// The median over `repeats` timed runs of `body` (given the run's index) of its wall
+/// time divided by `iterations`, s: every figure of [`run`] is one of these.
+fn median_seconds(
+    repeats: usize,
+    iterations: usize,
+    mut body: impl FnMut(usize) -> Result<()>,
+) -> Result<f64> {
+    let mut times = Vec::with_capacity(repeats);
+    for k in 0..repeats {
+        let t = Instant::now();
+        body(k)?;
+        times.push(t.elapsed().as_secs_f64() / iterations as f64);
+    }
+    Ok(median(times))
+}
+
 /// The sweep of `sweep_sites_per_s` (and of the divan bench `sweep_site`): sites
 /// 0..[`SWEEP_SITES_TIMED`], seed 1, sandy-clay-loam, ILC, DLC and the VSO, M = 8 field
 /// passes, R = 4 repeats, no mismatch; `plant_toml` is the machine file's text and name.
@@ -93,16 +109,15 @@ pub fn run(cfg: &MachineConfig, plant_toml: (&str, &str), repeats: usize) -> Res
     let repeats = repeats.max(3);
 
     let inner = 20_000;
-    let mut sub = Vec::with_capacity(repeats);
-    for _ in 0..repeats {
-        let t = Instant::now();
-        let mut s = state;
-        for _ in 0..inner {
-            s = rk4_step(&m, black_box(&s), &inputs, h);
-        }
-        black_box(s);
-        sub.push(t.elapsed().as_secs_f64() * 1e9 / inner as f64);
-    }
+    let substep_ns = 1e9
+        * median_seconds(repeats, inner, |_| {
+            let mut s = state;
+            for _ in 0..inner {
+                s = rk4_step(&m, black_box(&s), &inputs, h);
+            }
+            black_box(s);
+            Ok(())
+        })?;
     // In soil: restart from the mid-cut fixture every 50 substeps (0.17 s held servo).
     let contact = iterdig_sim::fixtures::SoilContact::new(cfg, iterdig_soil::DEFAULT_PRESET)
         .map_err(|e| match e {
@@ -113,30 +128,28 @@ pub fn run(cfg: &MachineConfig, plant_toml: (&str, &str), repeats: usize) -> Res
             e => ExperimentError::input(e),
         })?;
     let mut site = contact.soil.clone();
-    let mut soil_sub = Vec::with_capacity(repeats);
-    for _ in 0..repeats {
-        let t = Instant::now();
-        for _ in 0..inner / 50 {
-            black_box(contact.run(&mut site, black_box(50)));
-        }
-        soil_sub.push(t.elapsed().as_secs_f64() * 1e9 / (inner / 50 * 50) as f64);
-    }
-    let inner_p = 4_000;
-    let mut per = Vec::with_capacity(repeats);
-    for _ in 0..repeats {
-        let t = Instant::now();
-        let mut s = state;
-        for k in 0..inner_p {
-            // Restart from the same state now and then so the arm stays in its range.
-            if k % 50 == 0 {
-                s = state;
+    let soil_substep_ns = 1e9
+        * median_seconds(repeats, inner / 50 * 50, |_| {
+            for _ in 0..inner / 50 {
+                black_box(contact.run(&mut site, black_box(50)));
             }
-            s = control_period(&m, black_box(&s), &inputs, dt, substeps, 0.0)
-                .map_err(|e| ExperimentError::simulation("speed: control period", e))?;
-        }
-        black_box(s);
-        per.push(t.elapsed().as_secs_f64() * 1e9 / inner_p as f64);
-    }
+            Ok(())
+        })?;
+    let inner_p = 4_000;
+    let control_period_ns = 1e9
+        * median_seconds(repeats, inner_p, |_| {
+            let mut s = state;
+            for k in 0..inner_p {
+                // Restart from the same state now and then so the arm stays in its range.
+                if k % 50 == 0 {
+                    s = state;
+                }
+                s = control_period(&m, black_box(&s), &inputs, dt, substeps, 0.0)
+                    .map_err(|e| ExperimentError::simulation("speed: control period", e))?;
+            }
+            black_box(s);
+            Ok(())
+        })?;
     let sim = Simulator {
         machine: &m,
         reference: &reference,
@@ -144,29 +157,23 @@ pub fn run(cfg: &MachineConfig, plant_toml: (&str, &str), repeats: usize) -> Res
         sensors: cfg.sensors.clone(),
     };
     let mut ctrl = CtController::new(r, &m, &cfg.feedback).map_err(ExperimentError::input)?;
-    let mut pass = Vec::with_capacity(repeats);
-    for k in 0..repeats {
-        let t = Instant::now();
+    let pass_s = median_seconds(repeats, 1, |k| {
         let log = sim
             .run_pass(&mut ctrl as &mut dyn Controller, 1, k as u64, None, None)
             .map_err(|e| ExperimentError::simulation("speed: pass", e))?;
         black_box(&log);
-        pass.push(t.elapsed().as_secs_f64());
-    }
-    let pass_s = median(pass);
+        Ok(())
+    })?;
     let duration = (r.len() - 1) as f64 * dt;
     let plan = sweep_bench_plan(plant_toml)?;
-    let mut site = Vec::with_capacity(SWEEP_SITES_TIMED);
-    for k in 0..SWEEP_SITES_TIMED as u64 {
-        let t = Instant::now();
-        black_box(crate::sweep::run_site(&plan, k)?);
-        site.push(t.elapsed().as_secs_f64());
-    }
-    let sweep_site_s = median(site);
+    let sweep_site_s = median_seconds(SWEEP_SITES_TIMED, 1, |k| {
+        black_box(crate::sweep::run_site(&plan, k as u64)?);
+        Ok(())
+    })?;
     Ok(BenchReport {
-        substep_ns: median(sub),
-        soil_substep_ns: median(soil_sub),
-        control_period_ns: median(per),
+        substep_ns,
+        soil_substep_ns,
+        control_period_ns,
         pass_s,
         realtime_factor: duration / pass_s,
         substeps,

@@ -325,25 +325,18 @@ pub fn mcap_bytes(run: &ExportRun, path: &Path) -> Result<Vec<u8>, LogError> {
                     put(&mut w, topics::REFERENCE, t, &js.encode()).map_err(e)?;
                 }
             }
-            if let Some(tip) = &p.tip {
-                let [x, z] = tip[i];
-                put(
-                    &mut w,
-                    topics::TIP,
-                    t,
-                    &ros2::encode_stamped_xyz(t, BASE_FRAME, [x, 0.0, z]),
-                )
-                .map_err(e)?;
-            }
-            if let Some(f) = &p.soil_force {
-                let [x, z] = f[i];
-                put(
-                    &mut w,
-                    topics::SOIL_FORCE,
-                    t,
-                    &ros2::encode_stamped_xyz(t, BASE_FRAME, [x, 0.0, z]),
-                )
-                .map_err(e)?;
+            // The tip (a point) and the soil force (a vector) in the arm's plane y = 0.
+            for (topic, channel) in [(topics::TIP, &p.tip), (topics::SOIL_FORCE, &p.soil_force)] {
+                if let Some(xz) = channel {
+                    let [x, z] = xz[i];
+                    put(
+                        &mut w,
+                        topic,
+                        t,
+                        &ros2::encode_stamped_xyz(t, BASE_FRAME, [x, 0.0, z]),
+                    )
+                    .map_err(e)?;
+                }
             }
             if let Some(arm) = run.arm {
                 let q = Joint3::from(p.q[i]);

@@ -203,7 +203,10 @@ pub fn fig7_tip_trajectories(controllers: &[ControllerPaths], desired: &[(f64, f
     )
 }
 
-fn common_ranges(points: impl Iterator<Item = (f64, f64)>) -> (Range, Range) {
+/// `(x_min, x_max, y_min, y_max)` over the points whose coordinates are both finite;
+/// `(∞, −∞, ∞, −∞)` when there is none. The figures' ranges and the report's
+/// animation view both start from it.
+pub(crate) fn finite_bounds(points: impl Iterator<Item = (f64, f64)>) -> (f64, f64, f64, f64) {
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -216,6 +219,11 @@ fn common_ranges(points: impl Iterator<Item = (f64, f64)>) -> (Range, Range) {
         y0 = y0.min(y);
         y1 = y1.max(y);
     }
+    (x0, x1, y0, y1)
+}
+
+fn common_ranges(points: impl Iterator<Item = (f64, f64)>) -> (Range, Range) {
+    let (x0, x1, y0, y1) = finite_bounds(points);
     let pad = |a: f64, b: f64| {
         if a.is_finite() && b > a {
             let m = 0.05 * (b - a);

@@ -5,6 +5,7 @@
 //! script, and there is no date or other run-dependent content, so the same
 //! [`ReportData`] always gives byte-identical HTML.
 
+use crate::figures::finite_bounds;
 use crate::model::Figure;
 use crate::render::{fmt_tick, render_svg_string};
 use crate::write_atomic;
@@ -357,18 +358,7 @@ impl View {
     const PAD: f64 = 40.0;
 
     fn fit(points: impl Iterator<Item = (f64, f64)>) -> View {
-        let (mut x0, mut x1, mut z0, mut z1) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
-        for (x, z) in points.filter(|(x, z)| x.is_finite() && z.is_finite()) {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            z0 = z0.min(z);
-            z1 = z1.max(z);
-        }
+        let (mut x0, mut x1, mut z0, mut z1) = finite_bounds(points);
         if !x0.is_finite() {
             (x0, x1, z0, z1) = (0.0, 1.0, 0.0, 1.0);
         }
@@ -402,6 +392,15 @@ impl View {
 
 fn r1(v: f64) -> Option<f64> {
     v.is_finite().then(|| (v * 10.0).round() / 10.0)
+}
+
+/// The multiples k·step of `step` in [a, b], from the first at or above a; at most 200
+/// (a guard against a degenerate step).
+fn grid_lines(a: f64, b: f64, step: f64) -> impl Iterator<Item = f64> {
+    let k0 = (a / step).ceil() as i64;
+    (k0..k0 + 200)
+        .map(move |k| k as f64 * step)
+        .take_while(move |&x| x <= b)
 }
 
 fn nice_step(span: f64, target: usize) -> f64 {
@@ -523,9 +522,7 @@ fn animation_html(h: &mut String, a: &Animation) {
     h.push_str(
         "<g class=\"grid\" stroke=\"#eee\" stroke-width=\"1\" font-size=\"14\" fill=\"#777\">\n",
     );
-    let mut k = (xa / step).ceil() as i64;
-    while (k as f64) * step <= xb && k < (xa / step).ceil() as i64 + 200 {
-        let x = k as f64 * step;
+    for x in grid_lines(xa, xb, step) {
         let p = fmt_tick(r1(v.px(x)).unwrap_or(0.0));
         let _ = writeln!(
             h,
@@ -534,11 +531,8 @@ fn animation_html(h: &mut String, a: &Animation) {
             v.h - 4.0,
             fmt_tick(x)
         );
-        k += 1;
     }
-    let mut k = (za / step).ceil() as i64;
-    while (k as f64) * step <= zb && k < (za / step).ceil() as i64 + 200 {
-        let z = k as f64 * step;
+    for z in grid_lines(za, zb, step) {
         let p = fmt_tick(r1(v.pz(z)).unwrap_or(0.0));
         let _ = writeln!(
             h,
@@ -546,7 +540,6 @@ fn animation_html(h: &mut String, a: &Animation) {
             v.w,
             fmt_tick(z)
         );
-        k += 1;
     }
     let _ = write!(
         h,

@@ -14,6 +14,20 @@ fn chromium() -> PathBuf {
         .unwrap_or_else(|| "chromium".into())
 }
 
+/// The page's scripts recorded no error (`data-js-errors`) and chromium's console
+/// logged none, after `what`.
+fn assert_no_script_errors(dom: &str, err: &str, what: &str) {
+    assert!(
+        !dom.contains("data-js-errors=\""),
+        "script errors after {what}: {dom:.2000}"
+    );
+    assert!(
+        console_errors(err).is_empty(),
+        "console after {what}: {:?}",
+        console_errors(err)
+    );
+}
+
 /// Run chromium headless on `url` with `extra` args; returns (stdout, stderr).
 fn run_chromium(profile: &Path, extra: &[String], url: &str) -> (String, String) {
     let mut cmd = Command::new(chromium());
@@ -115,15 +129,7 @@ fn report_renders_in_headless_chromium_without_errors() {
 
     // DOM after scripts ran.
     let (dom, err) = dump_dom(&dir, &html, "dom", "");
-    assert!(
-        !dom.contains("data-js-errors=\""),
-        "script errors: {dom:.2000}"
-    );
-    assert!(
-        console_errors(&err).is_empty(),
-        "console: {:?}",
-        console_errors(&err)
-    );
+    assert_no_script_errors(&dom, &err, "page load");
     assert!(
         dom.contains("data-anim-ready=\"1\""),
         "animation script did not run"
@@ -150,15 +156,7 @@ fn report_renders_in_headless_chromium_without_errors() {
 
     // Self-test of the controls (pass selector, slider, play/pause).
     let (dom, err) = dump_dom(&dir, &html, "selftest", "#selftest");
-    assert!(
-        !dom.contains("data-js-errors=\""),
-        "script errors in self-test: {dom:.2000}"
-    );
-    assert!(
-        console_errors(&err).is_empty(),
-        "console: {:?}",
-        console_errors(&err)
-    );
+    assert_no_script_errors(&dom, &err, "self-test");
     assert!(
         dom.contains("data-selftest=\"sync-ok\"") || dom.contains("data-selftest=\"played-ok\""),
         "controls self-test failed"
