@@ -394,7 +394,7 @@ impl Terrain {
     /// Largest excess (m per cell) of a loose slope over the angle of repose that loose
     /// soil could still lower: max over neighbour pairs of
     /// min(|h_i − h_{i+1}| − dx·tan φ_loose, 2·loose of the higher cell), 0 if none (a
-    /// step of cohesive soil under it may stand). [`Terrain::relax_loose`] brings it
+    /// step of cohesive soil under it may stand). The avalanche (`relax_loose`) brings it
     /// below 2e-9 m over the cells it treats.
     pub fn loose_slope_excess(&self) -> f64 {
         let slope = self.dx * self.soil.loose.phi.tan();
