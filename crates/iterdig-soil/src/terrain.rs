@@ -342,27 +342,33 @@ impl Terrain {
             self.deposit_cell(j0 + k, dz);
         }
         if relax {
-            self.relax_loose(j0, j1, 400);
+            self.relax_loose(j0, j1);
         }
         m
     }
 
     /// Avalanching of loose soil: wherever a cell's surface stands higher above a
     /// neighbour than dx·tan φ_loose (angle of repose) the excess LOOSE soil slides down
-    /// to the neighbour (half the excess per exchange, mass conserved), over cells
-    /// j0..=j1 widened as needed, up to `sweeps` sweeps. Undisturbed and compacted soil
-    /// (cohesive, holds a vertical cut) never slides.
-    pub(crate) fn relax_loose(&mut self, j0: usize, j1: usize, sweeps: usize) {
+    /// to the neighbour (half the excess per exchange, which puts the pair at the angle
+    /// of repose; mass conserved), over cells j0..=j1 widened as needed. Sweeps
+    /// alternate in direction (a sweep carries an avalanche all the way down one flank)
+    /// and run until no exchange moves more than 1e-9 m: the result is a surface on which
+    /// no loose soil stands steeper than φ_loose (docs/soil.md §3, "Angle of repose").
+    /// Each exchange lowers the potential energy, so the sweeps end. Undisturbed and
+    /// compacted soil (cohesive, holds a vertical cut) never slides.
+    pub(crate) fn relax_loose(&mut self, j0: usize, j1: usize) {
         let n = self.cells.len();
         if n < 2 {
             return;
         }
         let slope = self.dx * self.soil.loose.phi.tan();
         let (mut a, mut b) = (j0.min(n - 1), j1.min(n - 1));
-        for _ in 0..sweeps {
+        let mut forward = true;
+        loop {
             let mut moved = false;
             let (lo, hi) = (a.saturating_sub(1), (b + 1).min(n - 1));
-            for i in lo..hi {
+            for k in lo..hi {
+                let i = if forward { k } else { lo + hi - 1 - k };
                 let (hl, hr) = (self.cells[i].h, self.cells[i + 1].h);
                 let diff = hl - hr;
                 let (src, dst) = if diff > slope {
@@ -388,6 +394,7 @@ impl Terrain {
             if !moved {
                 break;
             }
+            forward = !forward;
         }
     }
 
@@ -460,14 +467,11 @@ mod tests {
 
     /// A heap of loose soil of section A (m² per width) dumped on a flat cohesive floor
     /// avalanches to the triangle at the angle of repose: height √(A·tan φ_l), flanks
-    /// at φ_l (the analytic pile), mass conserved. `relax_loose` stops after 400 sweeps
-    /// of half-excess exchanges, a diffusion that needs of the order of (base/dx)²
-    /// sweeps: the pile stays at 0.613 m with 69.4° flanks. Run to convergence
-    /// (alternating sweeps, branch `trench-fix`) it gives 0.3261 m and 28.0°; that
-    /// fix moves data/paper (docs/testing.md, known defects), so it waits for the
-    /// regeneration.
+    /// at φ_l (the analytic pile), mass conserved. `relax_loose` used to stop after 400 sweeps
+    /// of half-excess exchanges (a diffusion that needs of the order of (base/dx)²
+    /// sweeps) and left this pile at 0.613 m with 69.4° flanks; run to convergence it gives
+    /// 0.3261 m and 28.0°.
     #[test]
-    #[ignore = "numbers: the avalanche is capped at 400 sweeps; a dumped heap of 0.2 m² stands 0.613 m high with 69.4° flanks against the angle-of-repose triangle's 0.326 m and 28.0°; the converged fix moves data/paper (docs/testing.md)"]
     fn a_dumped_heap_slumps_to_the_triangle_at_the_angle_of_repose() {
         let soil = Arc::new(SoilParams::default());
         let cfg = TerrainConfig {
