@@ -1052,7 +1052,8 @@ impl SoilModel {
 
     /// Ends the pass: the bucket curls out of the cut. It scoops the heap still in
     /// front of its lip up to its rated heaped capacity; the rest slumps onto the
-    /// terrain ahead of the cut. The bucket is emptied (dumped outside the section),
+    /// terrain ahead of the cut, and loose soil anywhere slumps to the angle of repose.
+    /// The bucket is emptied (dumped outside the section),
     /// hooked roots are released, statistics are archived and returned. The terrain
     /// carries over.
     pub fn end_pass(&self, data: &mut SoilData) -> PassStats {
@@ -1068,6 +1069,10 @@ impl SoilModel {
             let x = data.last_tip.map_or(data.terrain.x_of(0), |t| t[0]);
             self.dump_heap(data, x);
         }
+        // The bucket that held the faces it cut in loose soil has left: they slump to
+        // the angle of repose (only deposits were relaxed during the pass).
+        let n = data.terrain.len();
+        data.terrain.relax_loose(0, n - 1);
         let mut st = data.current;
         st.pass = data.pass;
         st.fill_mass = data.fill_mass();
