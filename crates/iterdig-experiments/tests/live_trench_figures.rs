@@ -19,27 +19,32 @@ use iterdig_experiments::{Context, NoProgress};
 
 const CM: f64 = 100.0;
 
-/// Live trials (README: "DLC 48.1 → 25.0 cm, VSO 54.1 → 4.3 cm after 8 passes, DLC
+/// Live trials (README: "DLC 48.1 → 17.9 cm, VSO 43.0 → 5.8 cm after 8 passes, DLC
 /// with a valve at ±1 on half the samples of every pass"): 7 sites, 8 passes, seed 9.
 ///
-/// Measured spread (mean over the 7 sites, cm; encoder streams 1–8 | 6 substeps, streams
-/// 1–3 | 12 substeps | sites, seeds 1–12):
+/// Measured spread (mean over the 7 sites, cm; encoder streams 1–8 | 6 substeps, stream
+/// 1 | 12 substeps), since the avalanche runs to convergence and the settings were
+/// retuned (VSO m = d·0.02, pole 40 rad/s):
 ///
-/// | figure | shipped | streams 1–8 | h/2 | h/4 | seeds 1–12 |
-/// |---|---|---|---|---|---|
-/// | DLC pass 1 | 48.10 | 48.10–48.28 (sd 0.07) | 48.76–48.84 | 48.74 | 46.6–49.9 |
-/// | DLC pass 8 | 24.99 | 23.95–25.64 (sd 0.49) | 29.05–29.48 | 29.63 | 24.6–28.7 |
-/// | VSO pass 1 | 54.08 | 49.55–54.08 (sd 1.79) | 48.4–54.4 | 51.76 | 45.8–54.1 |
-/// | VSO pass 8 | 4.34 | 3.75–4.34 (sd 0.19) | 3.75–4.34 | 3.81 | 3.72–4.34 |
-/// | DLC clamped, mean of passes | 0.540 | 0.539–0.543 | 0.549–0.550 | 0.549 | 0.540–0.594 |
-/// | DLC clamped, per pass | 0.492–0.583 | 0.492–0.585 | 0.492–0.592 | | |
+/// | figure | shipped | streams 1–8 | h/2 | h/4 |
+/// |---|---|---|---|---|
+/// | DLC pass 1 | 48.10 | 48.10–48.28 (sd 0.07) | 48.84 | 48.74 |
+/// | DLC pass 8 | 17.91 | 17.91–21.75 (sd 1.21) | 27.28 | 28.22 |
+/// | VSO pass 1 | 43.01 | 42.23–43.04 (sd 0.33) | 42.98 | 42.90 |
+/// | VSO pass 8 | 5.81 | 5.43–6.62 (sd 0.34) | 5.86 | 5.09 |
+/// | DLC clamped, mean of passes | 0.535 | 0.535–0.543 (sd 0.0027) | 0.551 | 0.550 |
+/// | DLC clamped, per pass | 0.447–0.592 | 0.447–0.599 | 0.492–0.599 | 0.490–0.601 |
 ///
-/// The bounds are 3–4 sd of the encoder-noise spread around the shipped value: a
-/// change that moves a figure by more than the noise does fails. The step size moves
-/// DLC's last pass by +4.1 cm (h/2) and +4.6 cm (h/4), 8 sd of the noise: that figure
-/// holds at the shipped 3 substeps only (docs/testing.md). The claim itself, the VSO
-/// far ahead of DLC after 8 passes, holds everywhere measured (gap 19.8–21.8 cm over
-/// streams, 20.6–24.9 cm over sites, 24.7–25.1 cm at h/2), bound 10 cm.
+/// The bounds are 4 sd of the encoder-noise spread around the shipped value (the shipped
+/// stream is the lowest of the eight for DLC's pass 8): a change that moves a figure by
+/// more than the noise does fails. Every pass's clamped share in 0.40–0.64 (measured
+/// 0.447–0.599; the shipped stream's pass 8 is the lowest). The claim itself, the VSO
+/// far ahead of DLC after 8 passes, holds on every stream (gap 12.1–16.3 cm, sd 1.27),
+/// bound 10 cm; at h/2 and h/4 it is 21.4 and 23.1 cm, over site seeds 1–4 13.6–17.4 cm.
+/// The step size moves DLC's pass 8 by +9.4 cm (h/2) and +10.3 cm (h/4), 8 sd of the
+/// noise, and its pass 1 by +0.7 cm: those figures hold at the shipped 3 substeps only
+/// (docs/testing.md). Site seeds 1–4: DLC 46.7–47.8 → 19.9–24.0 cm, VSO 41.2–41.7 →
+/// 5.7–6.6 cm, clamped mean 0.573–0.590.
 #[test]
 fn live_trial_figures() {
     let ctx = Context::builtin().unwrap();
@@ -58,42 +63,43 @@ fn live_trial_figures() {
         );
     };
     near("DLC pass 1, cm", dlc.mean_rms_m[0] * CM, 48.1, 0.3);
-    near("DLC pass 8, cm", dlc.mean_rms_m[7] * CM, 25.0, 1.5);
-    near("VSO pass 1, cm", vso.mean_rms_m[0] * CM, 54.1, 5.4);
-    near("VSO pass 8, cm", vso.mean_rms_m[7] * CM, 4.3, 0.6);
+    near("DLC pass 8, cm", dlc.mean_rms_m[7] * CM, 17.91, 4.9);
+    near("VSO pass 1, cm", vso.mean_rms_m[0] * CM, 43.0, 1.4);
+    near("VSO pass 8, cm", vso.mean_rms_m[7] * CM, 5.81, 1.4);
     let c = &dlc.clamped_fraction;
     near(
         "DLC clamped fraction, mean of passes",
         c.iter().sum::<f64>() / c.len() as f64,
-        0.54,
-        0.01,
+        0.535,
+        0.011,
     );
     for (p, f) in c.iter().enumerate() {
-        assert!((0.45..=0.62).contains(f), "DLC pass {}: clamped {f}", p + 1);
+        assert!((0.40..=0.64).contains(f), "DLC pass {}: clamped {f}", p + 1);
     }
     let gap = (dlc.mean_rms_m[7] - vso.mean_rms_m[7]) * CM;
     assert!(gap > 10.0, "VSO ahead of DLC after 8 passes by {gap} cm");
 }
 
 /// Live trials at a target depth the arm can cut (README: "at a target depth of
-/// 0.2–0.3 m DLC ends ahead, 1.1–1.3 cm against 3.6–3.8 cm"; docs/benchmark.md §6,
+/// 0.2–0.3 m DLC ends ahead, 1.1–1.6 cm against 2.6–2.9 cm"; docs/benchmark.md §6,
 /// `path.depth` of the machine file changed, the same 7 sites, 8 passes). Measured at
-/// pass 8 (cm; encoder streams 1–8 | 6 substeps, streams 1–3):
+/// pass 8 (cm; encoder streams 1–8, since the converged avalanche and the retuned VSO):
 ///
-/// | depth | DLC | VSO |
-/// |---|---|---|
-/// | 0.20 m | 1.135–1.149 (sd 0.0053) \| 1.139–1.157 | 3.748–3.915 (sd 0.053) \| 3.693–3.844 |
-/// | 0.30 m | 1.320–1.347 (sd 0.0077) \| 1.315–1.335 | 3.592–3.750 (sd 0.050) \| 3.628–3.673 |
+/// | depth | DLC | VSO | VSO − DLC |
+/// |---|---|---|---|
+/// | 0.20 m | 1.039–1.111 (sd 0.026) | 2.626–3.018 (sd 0.153) | 1.58–1.93 |
+/// | 0.30 m | 1.545–1.596 (sd 0.015) | 2.291–2.646 (sd 0.128) | 0.70–1.08 |
 ///
-/// Bounds 5 sd around the shipped stream's value; DLC ahead by > 1.5 cm (2.26–2.78 cm
-/// measured).
+/// Bounds 5 sd around the shipped stream's value; DLC ahead by > 0.3 cm (the smallest
+/// gap measured is 0.70 cm, at 0.30 m; before the regeneration it was 2.26–2.78 cm and
+/// the bound 1.5 cm). The step size was not re-measured for these figures.
 #[test]
 fn live_trial_figures_at_a_cuttable_depth() {
     let base = Context::builtin().unwrap();
     let soil = load_soil("sandy-clay-loam").unwrap();
     for (depth, dlc_cm, vso_cm) in [
-        (0.20, (1.144, 0.027), (3.839, 0.27)),
-        (0.30, (1.332, 0.039), (3.641, 0.25)),
+        (0.20, (1.077, 0.13), (2.885, 0.77)),
+        (0.30, (1.562, 0.08), (2.569, 0.64)),
     ] {
         let mut cfg = base.cfg.clone();
         cfg.path.depth = depth;
@@ -112,29 +118,29 @@ fn live_trial_figures_at_a_cuttable_depth() {
             (v - vso_cm.0).abs() <= vso_cm.1,
             "depth {depth}: VSO {v} cm"
         );
-        assert!(v - d > 1.5, "depth {depth}: DLC ahead by {} cm", v - d);
+        assert!(v - d > 0.3, "depth {depth}: DLC ahead by {} cm", v - d);
     }
 }
 
-/// The DLC trench (README: "7 cuts, 77 passes, final profile RMS 7.2 cm, max 34.8 cm
+/// The DLC trench (README: "7 cuts, 58 passes, final profile RMS 7.8 cm, max 9.7 cm
 /// above"), 4 m × 0.8 m, seed 5.
 ///
-/// Measured spread:
+/// Measured spread (since the avalanche runs to convergence and loose soil slumps to
+/// the angle of repose at the end of every pass; before, the profile RMS was 7.2–45.5 cm
+/// over the same streams):
 ///
 /// | figure | shipped | streams 1–8 | h/2 (streams 1–3) | h/4 | seeds 1–12 |
 /// |---|---|---|---|---|---|
 /// | cuts | 7 | 7 | 7 | 7 | 7 |
-/// | passes in all | 77 | 72–82 | 82–84 | 81 | 59–82 |
-/// | final profile RMS, cm | 7.23 | 7.2–45.5 (median 26) | 36.0–44.5 | 43.2 | 5.1–26.6 |
-/// | max above the desired floor, cm | 34.8 | 34.8–147 | 128–163 | 238 | 8.0–98 |
+/// | passes in all | 58 | 57–63 | 59–63 | 59 | 57–63 |
+/// | final profile RMS, cm | 7.80 | 7.55–7.80 | 7.98–7.99 | 7.78 | 7.54–8.03 |
+/// | max above the desired floor, cm | 9.7 | 9.7–17.2 | 21.5–22.6 | 20.1 | 3.3–12.6 |
 ///
-/// The cut count and the passes hold to their spread (bounds: 7 exactly; 70–86). The
-/// profile figures do not: the shipped stream's 7.2 cm is the lowest of eight streams,
-/// and at h/2 no stream is below 36 cm, so the README's 7.2 cm is a draw of the noise
-/// and the step size, not a property of the trench
-/// (`the_trench_profile_figure_is_reproducible`, ignored with these numbers). What
-/// holds of the profile everywhere measured is bounded here: RMS ≤ 50 cm (largest
-/// measured 45.5 cm) and below 0.8 of the untouched ground's RMS (printed).
+/// Bounds: 7 cuts exactly; passes 55–65 (57–63 measured on every stream, step and
+/// site, ± 2 as before); profile RMS 7.8 ± 0.5 cm (every stream, step and site measured
+/// lies within 7.54–8.03 cm); max above ≤ 30 cm (largest measured 22.6 cm, at h/2; the max is a
+/// single cell and moves with the step). The profile also stays below 0.8 of the
+/// untouched ground's RMS (printed).
 #[test]
 fn trench_figures_that_hold() {
     let ctx = Context::builtin().unwrap();
@@ -148,8 +154,17 @@ fn trench_figures_that_hold() {
         r.final_profile_max_above_m * CM
     );
     assert_eq!(r.passes.len(), 7);
-    assert!((70..=86).contains(&total), "{total} passes");
-    assert!(r.final_profile_rms_m <= 0.50, "{}", r.final_profile_rms_m);
+    assert!((55..=65).contains(&total), "{total} passes");
+    assert!(
+        (r.final_profile_rms_m * CM - 7.8).abs() <= 0.5,
+        "{}",
+        r.final_profile_rms_m
+    );
+    assert!(
+        r.final_profile_max_above_m <= 0.30,
+        "{}",
+        r.final_profile_max_above_m
+    );
     // The untouched ground's RMS against the same desired profile over [0, L].
     let spec = TrenchSpec::default();
     let ground: Vec<f64> = r
@@ -163,11 +178,11 @@ fn trench_figures_that_hold() {
     assert!(r.final_profile_rms_m < 0.8 * untouched, "{untouched}");
 }
 
-/// The README's 7.2 cm: the profile RMS should not depend on which encoder noise stream
-/// the trench draws. It does (see `trench_figures_that_hold`): streams 1–4 give 7.2,
-/// 9.4, 28.5 and 40.4 cm.
+/// The README's 7.8 cm: the profile RMS does not depend on which encoder noise stream
+/// the trench draws. Streams 1–4 give 7.80, 7.63, 7.74, 7.60 cm (7.55–7.80 over 1–8;
+/// before the converged avalanche 7.2, 9.4, 28.5, 40.4 cm); bound: a range of 0.5 cm
+/// over streams 1–4 (measured 0.20 cm; 0.49 cm over streams, steps and sites).
 #[test]
-#[ignore = "numbers: the trench's final profile RMS is 7.2, 9.4, 28.5, 40.4, 45.5, 12.8, 23.6, 38.6 cm over encoder streams 1–8 (sensors.seed) and 36.0–44.5 cm at 6 substeps: the README's 7.2 cm is not reproducible to a few cm"]
 fn the_trench_profile_figure_is_reproducible() {
     let base = Context::builtin().unwrap();
     let soil = load_soil("sandy-clay-loam").unwrap();
@@ -187,5 +202,5 @@ fn the_trench_profile_figure_is_reproducible() {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
             (a.min(x), b.max(x))
         });
-    assert!(hi - lo <= 0.02, "{lo}–{hi} m over four encoder streams");
+    assert!(hi - lo <= 0.005, "{lo}–{hi} m over four encoder streams");
 }

@@ -129,14 +129,15 @@ fn dlc_settles_within_one_pass_of_a_repeated_disturbance() {
     }
 }
 
-/// (c) ILC and DLC end (last repeated pass) below the VSO minimum on every cut.
+/// (c) ILC and DLC end (last repeated pass) below the VSO minimum on every cut. Holds
+/// since data/paper was regenerated with the converged avalanche and the settings
+/// retuned (it did not before: the ILC with D = 1.6 ended at 7.70 / 7.90 cm on C / D
+/// against a VSO minimum of 4.33 / 4.34 cm). Measured over encoder streams 1–8, last pass
+/// against the VSO minimum (cm): A ILC 7.548–7.553, DLC 10.661–10.665 vs 13.264–13.819;
+/// B 5.970–5.972, 9.165–9.169 vs 11.751–11.910; C 0.172–0.174, 0.220–0.223 vs
+/// 1.502–1.654; D 0.172–0.175, 0.223–0.224 vs 1.467–1.607. The smallest margin, 1.24 cm
+/// (D, DLC), is 26 sd of the VSO minimum's spread there (sd 0.048 cm).
 #[test]
-#[ignore = "numbers: does not hold since data/paper was regenerated and retuned (issue 8 §5): \
-            the ILC (P 2, D 1.6, Q 1 Hz, chosen on cut A) ends at 7.70 / 7.90 cm on the clay \
-            cuts C / D against a VSO minimum of 4.33 / 4.34 cm (DLC 0.25 cm; A and B: ILC \
-            7.77 / 8.45, DLC 10.75 / 11.29, VSO min 12.21 / 13.05 cm); with D = 0.8 (0.3 % \
-            worse on cut A) the ILC reaches it on pass 6. The same with encoder seeds 2 and 3 or \
-            6 substeps (ILC 7.70–7.71 / 7.90 cm). docs/benchmark.md §4"]
 fn learners_end_below_the_vso_minimum() {
     let mut failures = Vec::new();
     for c in reps() {
@@ -252,11 +253,11 @@ fn dlc_reaches_the_vso_minimum_within_two_passes() {
 /// (d) The paper's conclusion, second half: DLC reaches the VSO minimum no later than
 /// ILC, on every cut.
 #[test]
-#[ignore = "numbers: does not hold since data/paper was regenerated and retuned (issue 8 §5): \
-            on the sandy-clay-loam cuts DLC reaches the VSO minimum after the ILC: A pass 8 vs \
-            ILC 6, B pass 6 vs ILC 5, the same with encoder seeds 2, 3 and 6 substeps (DLC at \
-            10.6–13.1 cm on passes 6–8, ILC 9.8–13.1 cm, docs/benchmark.md §4); on C and D DLC \
-            pass 4, ILC never"]
+#[ignore = "numbers: does not hold on the data regenerated with the converged avalanche and \
+            the retuned settings: on the sandy-clay-loam cuts DLC reaches the VSO minimum one \
+            pass after the ILC: A pass 7 (11.79 cm) vs ILC 6 (12.94 cm), B pass 7 (10.87) vs \
+            ILC 6 (11.07), the same passes on encoder streams 1–8 and at 6 and 12 substeps; on \
+            C and D DLC is first (pass 6 vs ILC 9). docs/benchmark.md §4"]
 fn dlc_reaches_the_vso_minimum_before_ilc() {
     let rows = table1(reps()).cuts;
     let mut failures = Vec::new();

@@ -6,13 +6,15 @@
 //!
 //! | cut | VSO min RMS, cm | VSO pass | DLC pass / RMS, cm | ILC pass / RMS, cm |
 //! |---|---|---|---|---|
-//! | A | 12.135–12.342 (sd 0.065) | 8–12 | 8 / 10.637–10.641 (sd 0.0013) | 6 / 10.209–10.216 (sd 0.0025) |
-//! | B | 12.963–13.182 (sd 0.073) | 8–12 | 6 / 12.688–12.692 (sd 0.0013) | 5 / 12.729–12.732 (sd 0.0010) |
-//! | C | 4.281–4.394 (sd 0.038) | 4–14 | 4 / 2.254–2.256 (sd 0.0008) | never |
-//! | D | 4.283–4.382 (sd 0.035) | 7–16 | 4 / 2.300–2.301 (sd 0.0006) | never |
+//! | A | 13.264–13.819 (sd 0.197) | 8–11 | 7 / 11.785–11.788 (sd 0.0012) | 6 / 12.935–12.940 (sd 0.0019) |
+//! | B | 11.751–11.910 (sd 0.058) | 8–12 | 7 / 10.868–10.870 (sd 0.0007) | 6 / 11.066–11.069 (sd 0.0010) |
+//! | C | 1.502–1.654 (sd 0.058) | 7–12 | 6 / 1.301–1.303 (sd 0.0007) | 9 / 0.837–0.839 (sd 0.0008) |
+//! | D | 1.467–1.607 (sd 0.048) | 7–16 | 6 / 1.244–1.246 (sd 0.0006) | 9 / 0.790–0.792 (sd 0.0004) |
 //!
+//! (Measured after data/paper was regenerated with the converged avalanche and the
+//! controllers retuned on the new cut A.)
 //! Half and a quarter of the step (6, 12 substeps) stay inside these ranges (VSO min A
-//! 12.20–12.37, B 12.95–13.05; DLC and ILC passes unchanged). The RMS bounds are 5 sd
+//! 13.573, B 11.835, C 1.502, D 1.549 at both; DLC and ILC passes unchanged). The RMS bounds are 5 sd
 //! around the shipped value (at least 0.005 cm); the DLC and ILC passes are exact
 //! (the same on every stream and step). The VSO's pass, and so the "extra passes"
 //! column, is not a figure: the VSO flattens over the repeated passes and which of
@@ -61,20 +63,20 @@ type Row = (
 const SHIPPED: [Row; 4] = [
     (
         "A",
-        (12.205, 0.33),
-        8,
-        (10.639, 0.007),
-        Some((6, 10.211, 0.013)),
+        (13.573, 0.99),
+        7,
+        (11.786, 0.006),
+        Some((6, 12.937, 0.010)),
     ),
     (
         "B",
-        (13.049, 0.36),
-        6,
-        (12.688, 0.007),
-        Some((5, 12.729, 0.005)),
+        (11.835, 0.29),
+        7,
+        (10.868, 0.005),
+        Some((6, 11.068, 0.005)),
     ),
-    ("C", (4.330, 0.19), 4, (2.255, 0.005), None),
-    ("D", (4.342, 0.17), 4, (2.300, 0.005), None),
+    ("C", (1.502, 0.29), 6, (1.301, 0.005), Some((9, 0.837, 0.005))),
+    ("D", (1.549, 0.24), 6, (1.245, 0.005), Some((9, 0.791, 0.005))),
 ];
 
 #[test]
@@ -104,22 +106,21 @@ fn table1_values() {
 }
 
 /// The README's figures of the replay's last pass (the 4th repeated one) and of pass
-/// 1: "the baseline is still 25–26 cm off after its 8 passes" (A, B), "VSO 12–13 cm,
-/// DLC 10.6–11.3 cm, ILC 7.4–8.5 cm at the end" (A, B), "DLC ends at 0.25 cm, the VSO
-/// at 4.3 cm, the ILC at 7.5–8.9 cm" (C, D), "the VSO is best on pass 1". Measured
+/// 1: "the baseline is still 18–21 cm off after its 8 passes" (A, B), "VSO 12–14 cm,
+/// DLC 9.2–10.7 cm, ILC 6.0–7.6 cm at the end" (A, B), "ct ends at 0.3 cm, the learners
+/// at 0.17–0.22 cm, the VSO at 1.7–1.8 cm" (C, D), "the VSO is best on pass 1". Measured
 /// over encoder streams 1–8 (last pass, cm):
 ///
 /// | cut | ct | ILC | DLC | VSO |
 /// |---|---|---|---|---|
-/// | A | 25.988–25.991 (sd 0.0010) | 7.767–7.775 (0.0028) | 10.749–10.752 (0.0011) | 12.194–12.503 (0.101) |
-/// | B | 25.356–25.360 (0.0016) | 8.439–8.448 (0.0036) | 11.290–11.292 (0.0006) | 12.972–13.482 (0.175) |
-/// | C | 0.871–0.874 (0.0012) | 7.693–7.706 (0.0052) | 0.251–0.253 (0.0008) | 4.330–4.633 (0.104) |
-/// | D | 0.879–0.883 (0.0015) | 7.892–7.902 (0.0031) | 0.252–0.254 (0.0009) | 4.348–4.594 (0.075) |
+/// | A | 21.292–21.294 (sd 0.0010) | 7.548–7.553 (0.0017) | 10.661–10.665 (0.0012) | 13.450–13.913 (0.179) |
+/// | B | 17.999–18.002 (0.0011) | 5.970–5.972 (0.0007) | 9.165–9.169 (0.0013) | 11.751–12.285 (0.195) |
+/// | C | 0.296–0.298 (0.0008) | 0.172–0.174 (0.0005) | 0.220–0.223 (0.0010) | 1.539–1.923 (0.116) |
+/// | D | 0.298–0.301 (0.0010) | 0.172–0.175 (0.0007) | 0.223–0.224 (0.0004) | 1.467–1.919 (0.135) |
 ///
-/// (6 substeps, streams 1–3: inside these ranges but for D's VSO, 4.427–4.597.) Bounds
-/// 5 sd around the shipped value, at least 0.005 cm. On pass 1 the VSO is 6.7–17.6 cm
-/// ahead of the others on every stream and step (29.1–32.7 cm against 36.3–46.7 cm),
-/// bound 3 cm.
+/// (6 substeps, stream 1: inside these ranges.) Bounds 5 sd around the shipped value, at
+/// least 0.005 cm. On pass 1 the VSO is 6.0–15.4 cm ahead of the others on every stream
+/// and at 6 substeps (29.8–33.5 cm against 36.2–46.7 cm), bound 3 cm.
 /// (controller, last-pass RMS cm, bound cm).
 type EndValue = (ControllerKind, f64, f64);
 
@@ -129,37 +130,37 @@ fn replay_end_values_and_pass_one() {
         (
             "A",
             [
-                (Ct, 25.988, 0.005),
-                (Ilc, 7.771, 0.015),
-                (Dlc, 10.749, 0.006),
-                (Vso, 12.205, 0.51),
+                (Ct, 21.292, 0.005),
+                (Ilc, 7.552, 0.009),
+                (Dlc, 10.661, 0.006),
+                (Vso, 13.703, 0.90),
             ],
         ),
         (
             "B",
             [
-                (Ct, 25.356, 0.008),
-                (Ilc, 8.446, 0.018),
-                (Dlc, 11.291, 0.005),
-                (Vso, 13.149, 0.87),
+                (Ct, 18.000, 0.006),
+                (Ilc, 5.972, 0.005),
+                (Dlc, 9.168, 0.007),
+                (Vso, 12.170, 0.98),
             ],
         ),
         (
             "C",
             [
-                (Ct, 0.874, 0.006),
-                (Ilc, 7.700, 0.026),
-                (Dlc, 0.252, 0.005),
-                (Vso, 4.330, 0.52),
+                (Ct, 0.298, 0.005),
+                (Ilc, 0.172, 0.005),
+                (Dlc, 0.221, 0.005),
+                (Vso, 1.776, 0.59),
             ],
         ),
         (
             "D",
             [
-                (Ct, 0.882, 0.008),
-                (Ilc, 7.899, 0.016),
-                (Dlc, 0.252, 0.005),
-                (Vso, 4.426, 0.38),
+                (Ct, 0.301, 0.005),
+                (Ilc, 0.173, 0.005),
+                (Dlc, 0.223, 0.005),
+                (Vso, 1.722, 0.68),
             ],
         ),
     ];
@@ -184,10 +185,10 @@ fn replay_end_values_and_pass_one() {
 }
 
 /// The VSO's pass in Table I should not depend on the encoder noise stream. It does:
-/// over streams 1–8 its minimum falls on pass 12, 12, 8, 10, 8, 11, 12, 11 of cut A,
-/// and on passes 4–14 (C) and 7–16 (D), while its RMS moves by ≤ 0.22 cm.
+/// over streams 1–8 its minimum falls on pass 8, 11, 10, 10, 10, 11, 11, 10 of cut A,
+/// and on passes 8–12 (B), 7–12 (C) and 7–16 (D), while its RMS moves by ≤ 0.56 cm.
 #[test]
-#[ignore = "numbers: the VSO minimum's pass is a draw of the encoder noise: cut A 12, 12, 8, 10, 8, 11, 12, 11 over streams 1–8 (sensors.seed), B 8–12, C 4–14, D 7–16, with the RMS within 0.22 cm; the README's VSO pass and DLC/ILC 'extra' columns are not reproducible"]
+#[ignore = "numbers: the VSO minimum's pass is a draw of the encoder noise: cut A 8, 11, 10, 10, 10, 11, 11, 10 over streams 1–8 (sensors.seed), B 8–12, C 7–12, D 7–16, with the RMS within 0.56 cm; the README's VSO pass and DLC/ILC 'extra' columns are not reproducible"]
 fn the_vso_minimum_falls_on_the_same_pass() {
     let base = Context::builtin().unwrap();
     let cuts = paper_cuts();

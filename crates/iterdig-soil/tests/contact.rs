@@ -167,11 +167,16 @@ fn a_pass_removes_at_most_the_rated_load_and_the_rest_slumps_ahead() {
     assert!(st.fill_mass <= rated + 1e-9, "{} > {rated}", st.fill_mass);
     // the heap did not leave with the bucket: it is back in the section, most of it
     // ahead of the edge (x < 1.2 m; the rest avalanched at the angle of repose into
-    // the trench behind the lip: 94 % ahead here)
+    // the 0.25 m deep trench behind the lip). Measured: 66.0 % ahead (72.3 of 109.6 kg),
+    // 66.0–66.1 % at half the cell size and half the drag step; bound 64–68 %. (It was
+    // 94 % while the avalanche stopped after 400 sweeps, before it reached the trench.)
     let m_after_end = s.terrain().mass_above(zr) * W;
     assert!((m_after_end - m_before_end - heap).abs() < 1e-9 * m_after_end);
     let gained = ahead(&s) - a0;
-    assert!(gained > 0.9 * heap && gained <= heap, "{gained} vs {heap}");
+    assert!(
+        (0.64 * heap..=0.68 * heap).contains(&gained),
+        "{gained} vs {heap}"
+    );
 }
 
 #[test]
