@@ -104,13 +104,14 @@ def test_dlc_as_a_policy_learns():
     its RMS falls to a share of pass 1 set from the spread over encoder seeds, and it
     ends far below the zero-action policy (`ct`, the same passes without learning).
 
-    Measured over encoder seeds 1–8 (``reset(seed=s)``; 1 is the machine file's):
-    pass 1 46.649–46.654 cm, last pass 12.56–13.25 cm, last/first 0.2693–0.2840 (mean
-    0.2743, sd 0.0044); ct's last pass 25.988–25.991 cm, DLC/ct at the last pass
-    0.483–0.510 (mean 0.492, sd 0.008). Half the step (6 substeps) moves the ratio by
-    ≤ 0.0002. Bounds ≈ mean ± 4.5 sd: last/first in [0.254, 0.294], DLC/ct ≤ 0.53.
-    (The earlier bound, last/first < 0.25, was set on the data before issue 8's
-    regeneration, not from a spread.)"""
+    Measured over encoder seeds 1–8 (``reset(seed=s)``; 1 is the machine file's), on the
+    data regenerated with the converged avalanche: pass 1 46.649–46.654 cm, last pass
+    13.10–13.54 cm, last/first 0.2807–0.2901 (mean 0.2869, sd 0.0030); ct's last pass
+    21.292–21.294 cm, DLC/ct at the last pass 0.615–0.636 (mean 0.629, sd 0.0066). Half
+    the step (6 substeps, seeds 1–3) moves the ratios by ≤ 0.0001. Bounds ≈ mean ± 4.5 sd:
+    last/first in [0.273, 0.300], DLC/ct ≤ 0.66. (Before the regeneration: last/first
+    0.2693–0.2840, DLC/ct 0.483–0.510 against a ct that ended at 26.0 cm; bounds
+    [0.254, 0.294] and 0.53.)"""
     m = iterdig.Machine.builtin()
     env = iterdig.gym.PassLearningEnv(CUT_A, machine=m, action_bound=10.0)
     for seed in (1, 2, 3):
@@ -121,8 +122,8 @@ def test_dlc_as_a_policy_learns():
             obs, r, term, _, _ = env.step(np.zeros_like(obs["u_sent"]))
             ct_last = -r
         ratio = rms[-1] / rms[0]
-        assert 0.254 <= ratio <= 0.294, f"seed {seed}: last/first {ratio:.4f}"
-        assert rms[-1] <= 0.53 * ct_last, f"seed {seed}: DLC {rms[-1]:.4f} m, ct {ct_last:.4f} m"
+        assert 0.273 <= ratio <= 0.300, f"seed {seed}: last/first {ratio:.4f}"
+        assert rms[-1] <= 0.66 * ct_last, f"seed {seed}: DLC {rms[-1]:.4f} m, ct {ct_last:.4f} m"
 
 
 def test_vector_env_equals_single_envs():

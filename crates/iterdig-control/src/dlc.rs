@@ -90,7 +90,9 @@ impl DlcSettings {
     /// Q-filter cutoff, when present, in (0, 1/(2·dt)) Hz for the passes' sample period
     /// `dt` (s).
     pub fn validate(&self, dt: f64) -> Result<(), ControlError> {
-        if self.diff_order < 2 || self.diff_order > SAVGOL_MAX_ORDER.min(self.diff_half_width.saturating_mul(2)) {
+        if self.diff_order < 2
+            || self.diff_order > SAVGOL_MAX_ORDER.min(self.diff_half_width.saturating_mul(2))
+        {
             return Err(ControlError::InvalidSetting {
                 key: "dlc.diff_order".into(),
                 value: format!("{}", self.diff_order),
