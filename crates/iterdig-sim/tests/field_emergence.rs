@@ -75,12 +75,12 @@ fn run(preset: &str) -> Run {
 }
 
 #[test]
-#[ignore = "numbers (re-measured in issue 8 §5 with PASSES = 20): a plateau emerges only from \
-            pass 12 and it is not flat: RMS mm 470 404 378 365 334 310 286 268 242 158 102 62 62 \
-            76 88 95 57 66 54 65 (mean floor excess 40.6 mm after 20), so from pass 12 on the error \
-            wanders by ±2 cm (54–95 mm) instead of improving or holding within 2 mm; with 10 \
-            passes the baseline has not slowed yet (last gain 0.084 m vs mean 0.029 m). The \
-            shape asserted below does not hold; the paper's Fig. 1 plateau does not emerge in 10 passes"]
+// Emerged after the soil fix of 2026-12-16 (the loose-soil avalanche run to convergence,
+// loose faces slumped at the end of a pass): RMS mm 470 408 378 365 334 301 257 187 37 33,
+// mean floor excess 28.1 mm; last gain 4 mm against a mean gain of 54 mm. Before the fix
+// it did not hold (ignored with its numbers: 20 passes wandering ±2 cm from pass 12).
+// The plateau is only two passes long here and its spread over encoder streams and
+// substeps is not yet measured (docs/testing.md).
 fn fig1_convergence_slows_and_the_cut_stays_short_of_the_profile() {
     let r = run("sandy-clay-loam");
     let mm: Vec<_> = r.rms.iter().map(|e| (e * 1e3).round()).collect();

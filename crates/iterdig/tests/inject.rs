@@ -154,7 +154,7 @@ fn inject_then_extract_recovers_smoothed_cut_d() {
 /// fade and low-pass) — about 19× the extraction's free-pass floor on the boom (RMS 0.0008, the
 /// same from the true joint angles, i.e. F's own model error below the cutoff).
 #[test]
-#[ignore = "numbers (re-measured on the regenerated data/paper, issue 8 §5): boom error 5.0–9.3 % \
+#[ignore = "numbers (after the soil fix of 2026-12-16, cut C: boom error 5.1–8.7 % on passes 1, 2, 3, 4, 8; the figures that follow are from issue 8 §5, before it): boom error 5.0–9.3 % \
             (cut C) and 5.3–9.7 % (cut D) of the boom's RMS (0.0154 on C), i.e. 0.0008–0.0014 \
             absolute on C: the extraction's free-pass floor (0.0008) plus more on passes 1–2 (C 9.3 / \
             6.3 %, D 9.7 / 7.1 %); the low-pass itself takes only 0.2–0.8 %. Stick and bucket of C \
