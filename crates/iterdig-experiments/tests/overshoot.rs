@@ -1,0 +1,386 @@
+//! "ILC overshoots where the disturbance changes most" (README, docs/benchmark.md §5),
+//! checked against the paper's error equation (7) and the recorded data (issue 14).
+//!
+//! (7): e_{k+1} = (1 − T·L)·e_k − T(d_{k+1} − d_k), for DLC (9)–(10) with L = F + C.
+//! Both terms are measured on their own, independently of the run they predict:
+//!
+//! * the learning term (1 − T·L)·e_k is pass k+1 of the learner with d_k repeated
+//!   (`replay` of the first k recorded passes with one repeat: the learner is the same
+//!   up to pass k, and the repeated pass gets d_k and pass k+1's encoder stream);
+//! * the disturbance term T(d_{k+1} − d_k) is the closed loop's response to the change
+//!   alone: `ct` (the same F·r and feedback C, no learning) replaying d_{k+1} − d_k, less
+//!   `ct` replaying zero, on pass k+1's encoder stream (`ct` on zero tracks to 0.006 cm,
+//!   so this is the loop's response around the reference, T = G/(1 + CG) of (3)).
+//!
+//! (7)'s prediction of pass k+1 is the RMS of the sum of the two tip-error vectors
+//! (tip − reference, sample by sample). "How much the disturbance changes" on pass
+//! k+1 is read off the dataset alone: ‖Δd‖ = RMS over the samples of the Euclidean
+//! norm of d_{k+1} − d_k (boom, stick, bucket; valve-command units). The pass after the
+//! recorded ones repeats d_M, so its ‖Δd‖ is 0. The free loop's RMS T·Δd is given too.
+//!
+//! Measured (shipped settings; cm except ‖Δd‖), with the spread over encoder streams
+//! 1–8 (`sensors.seed`, shipped 1) and at 6 and 12 substeps (stream 1):
+//!
+//! | cut, pass | ‖Δd‖ | T·Δd | ILC k → k+1 (rise) | (7) predicts | DLC rise | ILC at ±1 |
+//! |---|---|---|---|---|---|---|
+//! | A 2 | 0.182 | 7.76 | 46.65 → 24.43 (−22.22) | 27.05 | −25.66 | 53 % |
+//! | A 4 | 0.060 | 3.66 | 19.78 → 20.81 (+1.02–1.03) | 19.62 | +0.32 | 52 % |
+//! | A 8 | **0.243** | 5.86 | 11.55 → 20.17 (+8.62) | 11.51 | −2.04 | 45 % |
+//! | B 4 | 0.069 | 3.99 | 18.91 → 19.34 (+0.42–0.43) | 18.87 | −0.69 | 52 % |
+//! | B 7 | 0.124 | 3.35 | 11.07 → 14.10 (+3.03) | 10.63 | −2.85 | 48 % |
+//! | B 8 | **0.284** | 6.63 | 14.10 → 16.62 (+2.52–2.53) | 13.90 | −2.13 | 42 % |
+//! | C 3 | **0.318** | 6.03 | 9.83 → 8.89 (−0.94) | 6.02 | −3.46 | 23 % |
+//! | C 4 | 0.233 | 4.69 | 8.89 → 12.74 (+3.85) | 7.99 | −1.09 | 11 % |
+//! | D 3 | **0.312** | 6.04 | 9.50 → 8.23 (−1.27) | 5.66 | −2.85 | 23 % |
+//! | D 4 | 0.237 | 4.75 | 8.23 → 12.26 (+4.02–4.03) | 7.78 | −0.92 | 10 % |
+//!
+//! (bold: the largest ‖Δd‖ of the cut; on every pass not listed the ILC falls.) Over
+//! the streams every figure moves by ≤ 0.01 cm (sd of a per-pass rise ≤ 0.0036 cm, of
+//! (7)'s prediction ≤ 0.0026 cm), at 6 and 12 substeps by ≤ 0.002 cm.
+//!
+//! What holds: where no command of the learner is at ±1 (C passes 6–11, D 6–13, the
+//! last of each the repeated pass) (7) predicts the pass to 0.0116 cm (ILC) and
+//! 0.0032 cm (DLC) while the disturbance term moves it by up to 0.9 cm; the ILC rises on A and B on the
+//! pass where the data change most (8); DLC rises less than the ILC on every pass where
+//! the ILC rises, and falls on all of them but A 4. What does not: the ILC does not
+//! overshoot *only* where the disturbance changes most (it rises on pass 4 of A and B,
+//! their smallest change; on C and D it falls on pass 3, the largest change, and rises
+//! on pass 4, the third largest; in the output space, T·Δd, the largest change is pass 2
+//! of every cut, where every learner falls by 22–31 cm), and the size of no overshoot is
+//! (7)'s linear prediction: it predicts a fall on every pass where the ILC rises (the
+//! two ignored tests, with these numbers).
+
+mod common;
+use common::paper_cuts;
+
+use iterdig_control::ControllerKind::{self, Ct, Dlc, Ilc};
+use iterdig_experiments::replay::{replay, replay_pass, ReplayRun};
+use iterdig_experiments::Context;
+use iterdig_io::Dataset;
+use iterdig_model::kinematics::Point2;
+use rayon::prelude::*;
+use std::sync::OnceLock;
+
+const CM: f64 = 100.0;
+
+/// A per-pass RMS "rises" when it grows by more than this, m: 0.02 cm, 5.5 sd of a
+/// rise's spread over encoder streams 1–8 (sd ≤ 0.0036 cm; the smallest rise measured
+/// is B pass 4, 0.42 cm, the smallest fall D pass 13, −0.014 cm).
+const RISE_M: f64 = 0.02 / CM;
+
+/// (7)'s prediction within this of the pass, m, where no command is at ±1: 0.02 cm.
+/// Measured ≤ 0.0116 cm (ILC, C pass 6) and ≤ 0.0032 cm (DLC) over encoder streams
+/// 1–8, 0.0099 / 0.0023 cm at 6 and 12 substeps; sd ≤ 0.0013 cm: the largest + 6 sd.
+const SUPERPOSITION_M: f64 = 0.02 / CM;
+
+/// One learner on pass k+1 (`pass`), m.
+#[derive(Clone, Debug)]
+struct Learner {
+    /// RMS of the replay's pass.
+    rms: f64,
+    /// Its rise over the previous pass (negative: a fall).
+    rise: f64,
+    /// The same pass with d_k repeated: (1 − T·L)·e_k.
+    repeated: f64,
+    /// (7): RMS of (repeated pass's tip error + T·Δd).
+    predicted: f64,
+    /// Share of the samples with some command at ±1, in the pass and in the repeat.
+    clamped: (f64, f64),
+}
+
+/// Pass k+1 = `pass` of a cut (2..=M+1).
+#[derive(Clone, Debug)]
+struct PassRow {
+    pass: usize,
+    /// ‖Δd‖: RMS over the samples of |d_{k+1} − d_k|, command units.
+    delta_d: f64,
+    /// RMS of T·Δd, m.
+    t_delta_d: f64,
+    ilc: Learner,
+    dlc: Learner,
+}
+
+struct Cut {
+    name: String,
+    recorded: usize,
+    rows: Vec<PassRow>,
+}
+
+fn rms_of(squares: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = squares.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
+    (s / n as f64).sqrt()
+}
+
+fn tip_error(tip: &[Point2], reference: &[Point2]) -> Vec<Point2> {
+    tip.iter().zip(reference).map(|(a, b)| a - b).collect()
+}
+
+/// The RMS of a tip-error vector: the Fig. 8 metric (`metrics::rms_tip_error`).
+fn rms(e: &[Point2]) -> f64 {
+    rms_of(e.iter().map(|v| v.norm_squared()))
+}
+
+fn clamped_share(c: (usize, usize)) -> f64 {
+    c.0 as f64 / c.1 as f64
+}
+
+/// `ct`'s tip error on replay pass `pass` (its encoder stream) with `u_dist` replayed.
+fn ct_pass(ctx: &Context, u_dist: Vec<[f64; 3]>, pass: usize) -> Vec<Point2> {
+    let data = Dataset::with_period("delta", ctx.reference.joints.dt, vec![u_dist]);
+    let mut ct = ctx.controller(Ct).unwrap();
+    let log = replay_pass(ctx, ct.as_mut(), &data, pass).unwrap();
+    tip_error(&log.tip, &ctx.reference.tip)
+}
+
+fn analyse(ctx: &Context, data: &Dataset) -> Cut {
+    let reference = &ctx.reference.tip;
+    let m = data.passes.len();
+    let n = data.passes[0].len();
+    let ilc = replay(ctx, Ilc, data, 1).unwrap();
+    let dlc = replay(ctx, Dlc, data, 1).unwrap();
+    let rows = (2..=m + 1)
+        .into_par_iter()
+        .map(|pass| {
+            let (now, before) = (&data.passes[pass.min(m) - 1], &data.passes[pass - 2]);
+            let change: Vec<[f64; 3]> = now
+                .iter()
+                .zip(before)
+                .map(|(a, b)| [a[0] - b[0], a[1] - b[1], a[2] - b[2]])
+                .collect();
+            let delta_d = rms_of(change.iter().map(|v| v.iter().map(|x| x * x).sum()));
+            let t_delta_d = {
+                let with = ct_pass(ctx, change, pass);
+                let without = ct_pass(ctx, vec![[0.0; 3]; n], pass);
+                with.iter()
+                    .zip(&without)
+                    .map(|(a, b)| a - b)
+                    .collect::<Vec<_>>()
+            };
+            let first = Dataset::with_period("first", data.dt, data.passes[..pass - 1].to_vec());
+            let learner = |kind: ControllerKind, run: &ReplayRun| {
+                let rep = replay(ctx, kind, &first, 1).unwrap();
+                let e_rep = tip_error(rep.tips.last().unwrap(), reference);
+                let sum: Vec<Point2> = e_rep.iter().zip(&t_delta_d).map(|(a, b)| a + b).collect();
+                Learner {
+                    rms: run.rms_m[pass - 1],
+                    rise: run.rms_m[pass - 1] - run.rms_m[pass - 2],
+                    repeated: rms(&e_rep),
+                    predicted: rms(&sum),
+                    clamped: (
+                        clamped_share(run.clamped[pass - 1]),
+                        clamped_share(*rep.clamped.last().unwrap()),
+                    ),
+                }
+            };
+            PassRow {
+                pass,
+                delta_d,
+                t_delta_d: rms(&t_delta_d),
+                ilc: learner(Ilc, &ilc),
+                dlc: learner(Dlc, &dlc),
+            }
+        })
+        .collect();
+    Cut {
+        name: data.name.clone(),
+        recorded: m,
+        rows,
+    }
+}
+
+/// The analysis of the four shipped cuts, once per test binary, printed.
+fn cuts() -> &'static [Cut] {
+    static C: OnceLock<Vec<Cut>> = OnceLock::new();
+    C.get_or_init(|| {
+        let ctx = Context::builtin().unwrap();
+        let cuts: Vec<Cut> = paper_cuts().par_iter().map(|d| analyse(&ctx, d)).collect();
+        for c in &cuts {
+            println!("cut {} (M = {}), cm:", c.name, c.recorded);
+            println!(
+                "pass  |Δd|   T·Δd |  ILC  rise  repeat  (7)   ±1  |  DLC  rise  repeat  (7)   ±1"
+            );
+            for p in &c.rows {
+                let l = |x: &Learner| {
+                    format!(
+                        "{:6.2} {:+6.2} {:6.2} {:6.2} {:3.0}%",
+                        x.rms * CM,
+                        x.rise * CM,
+                        x.repeated * CM,
+                        x.predicted * CM,
+                        x.clamped.0 * 100.0
+                    )
+                };
+                println!(
+                    "{:>3} {:.3} {:6.2} | {} | {}",
+                    p.pass,
+                    p.delta_d,
+                    p.t_delta_d * CM,
+                    l(&p.ilc),
+                    l(&p.dlc)
+                );
+            }
+        }
+        cuts
+    })
+}
+
+fn cut(name: &str) -> &'static Cut {
+    cuts().iter().find(|c| c.name == name).unwrap()
+}
+
+/// The pass of the cut's largest ‖Δd‖.
+fn largest_change(c: &Cut) -> usize {
+    c.rows
+        .iter()
+        .max_by(|a, b| a.delta_d.total_cmp(&b.delta_d))
+        .unwrap()
+        .pass
+}
+
+/// The passes on which the ILC's RMS rises.
+fn ilc_rises(c: &Cut) -> Vec<usize> {
+    c.rows
+        .iter()
+        .filter(|p| p.ilc.rise > RISE_M)
+        .map(|p| p.pass)
+        .collect()
+}
+
+/// (7) term by term: where the learner sends no command at ±1 (in the pass and in its
+/// d_k-repeated twin), its pass is the learning term plus the loop's response to the
+/// change of the disturbance, to 0.02 cm. Not a tautology: the disturbance term moves
+/// these passes by up to 0.9 cm (C pass 6: ILC 4.55 repeated, 5.44 replayed), and the
+/// clay cuts give 3 such passes per learner where it moves them by > 0.1 cm.
+#[test]
+fn the_disturbance_term_of_7_adds_where_no_command_is_at_the_clamp() {
+    for c in cuts() {
+        for (name, pick) in [
+            ("ilc", (|p: &PassRow| &p.ilc) as fn(&PassRow) -> &Learner),
+            ("dlc", |p: &PassRow| &p.dlc),
+        ] {
+            let mut moved = 0;
+            for p in &c.rows {
+                let l = pick(p);
+                if l.clamped != (0.0, 0.0) {
+                    continue;
+                }
+                let miss = (l.predicted - l.rms).abs();
+                println!(
+                    "{} pass {} {name}: (7) {:.4} cm, replay {:.4} cm, d_k repeated {:.4} cm",
+                    c.name,
+                    p.pass,
+                    l.predicted * CM,
+                    l.rms * CM,
+                    l.repeated * CM
+                );
+                assert!(
+                    miss <= SUPERPOSITION_M,
+                    "cut {} pass {} {name}: (7) misses by {} cm",
+                    c.name,
+                    p.pass,
+                    miss * CM
+                );
+                if (l.rms - l.repeated).abs() > 0.1 / CM {
+                    moved += 1;
+                }
+            }
+            if c.name == "C" || c.name == "D" {
+                assert!(
+                    moved >= 3,
+                    "cut {} {name}: only {moved} passes test (7)",
+                    c.name
+                );
+            }
+        }
+    }
+}
+
+/// On A and B the ILC rises on the pass where the recorded disturbance changes most
+/// (pass 8, ‖Δd‖ 0.243 / 0.284 against ≤ 0.192 on any other pass), by 8.62 / 2.52 cm
+/// (spread ≤ 0.01 cm), on A its largest rise; on the repeated pass (Δd = 0) it does not
+/// rise on any cut (it falls by 10.06, 8.78, 0.18, 0.014–0.018 cm).
+#[test]
+fn on_a_and_b_the_ilc_rises_where_the_disturbance_changes_most() {
+    for name in ["A", "B"] {
+        let c = cut(name);
+        let at = largest_change(c);
+        assert_eq!(at, c.recorded, "cut {name}: the largest change of d");
+        assert!(ilc_rises(c).contains(&at), "cut {name}: {:?}", ilc_rises(c));
+    }
+    let a = cut("A");
+    let top = a
+        .rows
+        .iter()
+        .max_by(|x, y| x.ilc.rise.total_cmp(&y.ilc.rise))
+        .unwrap();
+    assert_eq!(top.pass, largest_change(a), "cut A: the ILC's largest rise");
+    for c in cuts() {
+        let last = c.rows.last().unwrap();
+        assert_eq!((last.pass, last.delta_d), (c.recorded + 1, 0.0));
+        assert!(
+            last.ilc.rise <= RISE_M,
+            "cut {}: the ILC on the repeated pass rises by {} cm",
+            c.name,
+            last.ilc.rise * CM
+        );
+    }
+}
+
+/// "DLC rises less": on every pass where the ILC rises, DLC's rise is smaller by more
+/// than 0.02 cm (5.5 sd; measured margin 0.70 cm on A pass 4, where DLC rises
+/// 0.32 cm, and 4.7–10.7 cm elsewhere, where it falls).
+#[test]
+fn the_dlc_rises_less_where_the_ilc_rises() {
+    let mut checked = 0;
+    for c in cuts() {
+        for p in c.rows.iter().filter(|p| p.ilc.rise > RISE_M) {
+            println!(
+                "{} pass {}: ILC {:+.3} cm, DLC {:+.3} cm",
+                c.name,
+                p.pass,
+                p.ilc.rise * CM,
+                p.dlc.rise * CM
+            );
+            assert!(
+                p.dlc.rise < p.ilc.rise - RISE_M,
+                "cut {} pass {}: DLC rises {} cm, ILC {} cm",
+                c.name,
+                p.pass,
+                p.dlc.rise * CM,
+                p.ilc.rise * CM
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 7, "the ILC rises on A 4, 8, B 4, 7, 8, C 4, D 4");
+}
+
+/// The claim as stated: the ILC's RMS rises on the pass where the recorded disturbance
+/// changes most, and on no other.
+#[test]
+#[ignore = "numbers: the ILC rises on A passes 4, 8 (+1.03, +8.62 cm), B 4, 7, 8 (+0.43, +3.03, +2.52), C 4 (+3.85), D 4 (+4.03); the largest ‖d_{k+1} − d_k‖ is on A, B pass 8 (0.243, 0.284) but on C, D pass 3 (0.318, 0.312), where the ILC falls (−0.94, −1.27 cm); A, B pass 4 is their smallest change (0.060, 0.069). Through T the largest change is pass 2 of every cut (6.1–7.9 cm), where the ILC falls 22–30 cm. Spread over streams 1–8 and h/2, h/4 ≤ 0.01 cm"]
+fn the_ilc_rises_only_where_the_disturbance_changes_most() {
+    for c in cuts() {
+        assert_eq!(ilc_rises(c), [largest_change(c)], "cut {}", c.name);
+    }
+}
+
+/// "As (10) predicts": the size of each overshoot is (7)'s prediction (the same bound
+/// as where no command is at ±1).
+#[test]
+#[ignore = "numbers: (7) predicts a fall on every pass where the ILC rises: A 4 19.62 cm (replay 20.81, previous 19.78), A 8 11.51 (20.17, 11.55), B 4 18.87 (19.34, 18.91), B 7 10.63 (14.10, 11.07), B 8 13.90 (16.62, 14.10), C 4 7.99 (12.74, 8.89), D 4 7.78 (12.26, 8.23); the ILC has commands at ±1 on 10–52 % of the samples of these passes; spread ≤ 0.01 cm over streams 1–8 and h/2, h/4"]
+fn the_overshoot_is_the_size_7_predicts() {
+    for c in cuts() {
+        for p in c.rows.iter().filter(|p| p.ilc.rise > RISE_M) {
+            let miss = (p.ilc.predicted - p.ilc.rms).abs();
+            assert!(
+                miss <= SUPERPOSITION_M,
+                "cut {} pass {}: (7) {} cm, replay {} cm",
+                c.name,
+                p.pass,
+                p.ilc.predicted * CM,
+                p.ilc.rms * CM
+            );
+        }
+    }
+}
