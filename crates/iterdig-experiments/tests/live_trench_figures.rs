@@ -92,7 +92,18 @@ fn live_trial_figures() {
 ///
 /// Bounds 5 sd around the shipped stream's value; DLC ahead by > 0.3 cm (the smallest
 /// gap measured is 0.70 cm, at 0.30 m; before the regeneration it was 2.26–2.78 cm and
-/// the bound 1.5 cm). The step size was not re-measured for these figures.
+/// the bound 1.5 cm). The step size (stream 1; 6 and 12 substeps instead of 3, i.e. h/2
+/// and h/4; measured 2026-12-22 with `iterdig live --config`):
+///
+/// | depth | DLC h, h/2, h/4 | VSO h, h/2, h/4 | VSO − DLC |
+/// |---|---|---|---|
+/// | 0.20 m | 1.077, 1.054, 1.061 | 2.885, 2.897, 2.853 | 1.79–1.84 |
+/// | 0.30 m | 1.562, 1.566, 1.662 | 2.569, 2.411, 2.594 | 0.85–1.01 |
+///
+/// Every figure stays inside its bound except DLC at 0.30 m and h/4, 0.100 cm off
+/// (6.7 sd of the stream spread): that figure holds at the shipped 3 substeps only, as
+/// the live trial's pass 8 above. The bound is not widened for it; "DLC ahead" holds at
+/// every step (smallest gap 0.85 cm).
 #[test]
 fn live_trial_figures_at_a_cuttable_depth() {
     let base = Context::builtin().unwrap();
