@@ -3,6 +3,16 @@
 //! same way where it is cut), their magnitudes change from pass to pass
 //! (non-repetitive), and the first pass — in undisturbed soil — differs most from the
 //! last. Measured on the shipped datasets `data/paper/cut_*.csv`.
+//!
+//! The files are fixed, so nothing varies when the tests run; the bounds are set from
+//! the spread of each statistic over the datasets the same generator gives with one
+//! thing changed (issue 14; `generate_cut` in release, as `iterdig dataset generate
+//! --preset paper` does): encoder noise streams `sensors.seed` = 1..=8 (shipped: 1,
+//! which gives the shipped files' statistics to the printed digits), 6 and 12 substeps
+//! (h/2, h/4; streams 1–4), and the site seeds of the four cuts + 1..=4 (stream 1).
+//! The regression the last two tests catch, a soil that does not remember the terrain,
+//! was run once on purpose: `ct` in the same site rebuilt before every pass, each pass
+//! with its own noise stream (the forgetful soil below).
 
 mod common;
 use common::paper_cuts;
@@ -23,7 +33,14 @@ fn norm(a: &[[f64; 3]], b: Option<&[[f64; 3]]>, j: usize) -> f64 {
 
 /// Per cut and joint, the fraction of passes k ≥ 2 for which the sign of d_k agrees
 /// with that of d_{k−1} on > 70 % of the samples where |d_k| > 10 % of the joint's
-/// maximum |d| over the cut. Required: ≥ 70 % of the passes, on every cut and joint.
+/// maximum |d| over the cut. Required: ≥ 80 % of the passes, on every cut and joint.
+///
+/// Measured: every pass of every cut and joint, on the shipped files and on streams
+/// 1–8, h/2 and h/4; over the sites 89–100 % (one pass of nine of cut C's boom at site
+/// seed + 3, 66 % agreement). The worst pass agrees on 75.4 % of its samples in the
+/// shipped files, 74.6–76.2 % over streams, 73.5–76.3 % at h/2, h/4, 65.8–73.1 % over
+/// sites. A disturbance whose sign is a draw from pass to pass (~50 %) fails; the
+/// forgetful soil does not (its passes repeat, 100 %): that is the next test's job.
 #[test]
 fn consecutive_passes_keep_the_sign() {
     let mut failures = Vec::new();
@@ -60,7 +77,7 @@ fn consecutive_passes_keep_the_sign() {
                 agree_per_pass.iter().map(|a| (a * 100.0).round() as i64).collect::<Vec<_>>(),
                 agree_per_pass.len()
             );
-            if agree_per_pass.is_empty() || frac < 0.7 {
+            if agree_per_pass.is_empty() || frac < 0.8 {
                 failures.push(format!(
                     "cut {} {name}: {good}/{}",
                     ds.name,
@@ -77,6 +94,12 @@ fn consecutive_passes_keep_the_sign() {
 
 /// Non-repetitive magnitudes: RMS over the passes of ‖d_k − d_{k−1}‖ is > 5 % of the
 /// cut's signal RMS, per cut and joint (a repeated disturbance would give 0).
+///
+/// Measured, smallest over cuts and joints (always the bucket of A or B): 8.0 % in the
+/// shipped files, 7.4–8.3 % over streams (sd 0.3), 6.6–7.2 % at h/2, 6.6–7.4 % at h/4,
+/// 7.6–13.2 % over sites; the clay cuts change by 46–96 %. The bound is the smallest
+/// measured less 25 %. The forgetful soil (every pass in fresh soil, only the noise
+/// differs) changes by 0.1–3.0 % and fails.
 #[test]
 fn magnitudes_change_from_pass_to_pass() {
     let mut failures = Vec::new();
@@ -117,6 +140,11 @@ fn magnitudes_change_from_pass_to_pass() {
 
 /// The first pass (undisturbed soil) differs most from the last: ‖d_1 − d_M‖ is the
 /// largest of ‖d_k − d_M‖, k < M, with the norm over all three joints.
+///
+/// An ordering, exact: pass 1 is the largest on every cut, stream, step and site
+/// measured, ahead of the next by 11–28 % in the shipped files, 11–28 % over streams
+/// 1–8 as well, 23–38 % at h/2, h/4 and 7–24 % over sites. The forgetful soil puts the
+/// largest at pass 7, 6 and 11 of A, C and D and fails.
 #[test]
 fn first_pass_differs_most_from_the_last() {
     let mut failures = Vec::new();

@@ -1,36 +1,61 @@
 //! Emergent field behaviour of the baseline controller digging the default soil
 //! (paper Fig. 1): the soil model is not scripted; these checks can fail.
+//!
+//! Each bound is set from the spread of its quantity (issue 14), measured in release by
+//! changing one thing at a time from the shipped run (configs/pc05.toml, soil seed 7):
+//!
+//! * encoder noise streams: `sensors.seed` = 1..=8 (shipped: 1);
+//! * step size: `simulation.substeps` 3 (shipped), 6 and 12 (h/2, h/4), streams 1–8;
+//! * soil seeds 1..=12 of `SoilSim::new` (the site's inclusions), stream 1;
+//!
+//! and the regressions each bound is named after were run once on purpose in the same
+//! measurement (a soil rebuilt before every pass, so that it forgets the terrain; 2× and
+//! 0.7–0.9× the 70 bar supply; no compaction): each lands outside a bound below, except
+//! where a comment says otherwise.
 
 use iterdig_control::{Controller, CtController};
 use iterdig_model::path::cut_reference;
 use iterdig_sim::{MachineConfig, Simulator};
 use iterdig_soil::{load_preset, BucketParams, SoilSim, TerrainConfig, ToolState};
+use std::sync::OnceLock;
 
 const W: f64 = 0.45;
 const Z_REF: f64 = -3.0;
 
 struct Run {
     rms: Vec<f64>,
-    /// (terrain mass lost, soil mass dumped + soil displaced by captured rocks) per pass, kg.
-    mass: Vec<(f64, f64)>,
+    /// (section mass before the pass, terrain mass lost, soil mass dumped + soil
+    /// displaced by captured rocks) per pass, kg.
+    mass: Vec<(f64, f64, f64)>,
     /// Mean height of the terrain above the desired profile over the flat floor, m.
     excess: f64,
 }
 
-/// Passes of the Fig. 1 experiment (the paper shows 8; two more show the plateau).
-const PASSES: usize = 10;
+/// Passes of the Fig. 1 experiment. The paper shows 8; the plateau needs passes after
+/// the collapse to the floor, which comes at pass 9 at the shipped step and at pass 10
+/// at h/2 and h/4 (every stream): four more passes measure it as a mean of four gains
+/// instead of one.
+const PASSES: usize = 14;
 
-fn run(preset: &str) -> Run {
+/// `passes` passes of `ct` in sandy clay loam with the shipped machine, but for the
+/// solver's substeps and the soil seed.
+fn run(passes: usize, substeps: usize, soil_seed: u64) -> Run {
     let cfg = MachineConfig::builtin();
     let m = cfg.machine();
     let r = cut_reference(&m.arm, &cfg.path).unwrap();
-    let soil = load_preset(preset).unwrap();
-    let mut s = SoilSim::new(soil, &TerrainConfig::default(), BucketParams::default(), 7).unwrap();
+    let soil = load_preset("sandy-clay-loam").unwrap();
+    let mut s = SoilSim::new(
+        soil,
+        &TerrainConfig::default(),
+        BucketParams::default(),
+        soil_seed,
+    )
+    .unwrap();
     let mut c = CtController::new(&r.joints, &m, &cfg.feedback).unwrap();
     let sim = Simulator {
         machine: &m,
         reference: &r,
-        substeps: cfg.simulation.substeps,
+        substeps,
         sensors: cfg.sensors.clone(),
     };
     let mut out = Run {
@@ -38,7 +63,7 @@ fn run(preset: &str) -> Run {
         mass: vec![],
         excess: 0.0,
     };
-    for pass in 1..=PASSES {
+    for pass in 1..=passes {
         let m0 = s.terrain().mass_above(Z_REF) * W;
         let log = sim
             .run_pass(
@@ -52,7 +77,7 @@ fn run(preset: &str) -> Run {
         let st = s.end_pass();
         let m1 = s.terrain().mass_above(Z_REF) * W;
         out.mass
-            .push((m0 - m1, st.fill_soil_mass + st.displaced_mass));
+            .push((m0, m0 - m1, st.fill_soil_mass + st.displaced_mass));
         let se: f64 = log
             .tip
             .iter()
@@ -74,61 +99,142 @@ fn run(preset: &str) -> Run {
     out
 }
 
+/// The shipped run (3 substeps, soil seed 7), computed once for the tests that read it.
+fn shipped() -> &'static Run {
+    static RUN: OnceLock<Run> = OnceLock::new();
+    RUN.get_or_init(|| run(PASSES, MachineConfig::builtin().simulation.substeps, 7))
+}
+
+fn mm(r: &Run) -> Vec<f64> {
+    r.rms.iter().map(|e| (e * 1e4).round() / 10.0).collect()
+}
+
+/// Measured (mm; streams 1–8 at h | h/2 | h/4, streams 1–8 each | soil seeds 1–12):
+///
+/// | quantity | shipped | streams 1–8 | h/2 | h/4 | soil seeds |
+/// |---|---|---|---|---|---|
+/// | pass 1 | 470.3 | 465.7–470.8 (sd 1.69) | 471.9–477.9 | 474.2–476.8 | 469.7–506.4 |
+/// | pass 8 | 186.9 | 157.2–197.2 (sd 13.7) | 252.1–270.8 | 256.5–278.5 | 62.2–250.0 |
+/// | pass 9 | 37.0 | 34.6–37.2 (sd 0.97) | 132.6–179.0 | 147.0–187.4 | 35.1–50.2 |
+/// | pass 10 | 32.6 | 31.9–32.6 (sd 0.29) | 33.2–36.5 | 33.2–37.6 | 32.6–33.4 |
+/// | pass 14 | 27.96 | 26.05–28.10 (sd 0.79) | 23.37–28.75 | 24.58–28.72 | 24.45–29.52 |
+/// | smallest gain, passes 1–10 | 4.47 | 2.66–5.19 (sd 0.90) | 10.9–14.7 | 7.2–17.8 | 2.44–16.99 |
+/// | largest rise, passes 10–14 | 0.30 | −0.98–0.30 (sd 0.40) | −1.83–0.42 | −1.08–0.49 | −0.96–0.30 |
+/// | gain per pass 10–14 / per pass 1–10 | 0.024 | 0.019–0.034 (sd 0.0044) | 0.024–0.054 | 0.028–0.057 | 0.020–0.045 |
+/// | floor excess after pass 14 | 20.3 | 18.7–21.4 (sd 0.85) | 15.2–23.0 | 16.5–23.4 | 16.7–25.1 |
+///
+/// The shape (improves, then plateaus short of the floor) holds on every stream, step
+/// and soil seed measured over 14 passes; over 10 it does not (the ignored test below).
+/// The values of passes 1 and 14 are bounded by 5 sd of the encoder-noise spread around
+/// the shipped value; at h/2 one stream's pass 14 (23.37 mm) lies below that band: the
+/// level of the plateau moves with the step by up to 4.6 mm, so the value holds at the
+/// shipped 3 substeps only (docs/testing.md). Since the soil fix of 2026-12-16 (before
+/// it, 20 passes wandered ±2 cm from pass 12).
 #[test]
-// Emerged after the soil fix of 2026-12-16 (the loose-soil avalanche run to convergence,
-// loose faces slumped at the end of a pass): RMS mm 470 408 378 365 334 301 257 187 37 33,
-// mean floor excess 28.1 mm; last gain 4 mm against a mean gain of 54 mm. Before the fix
-// it did not hold (ignored with its numbers: 20 passes wandering ±2 cm from pass 12).
-// The plateau is only two passes long here and its spread over encoder streams and
-// substeps is not yet measured (docs/testing.md).
 fn fig1_convergence_slows_and_the_cut_stays_short_of_the_profile() {
-    let r = run("sandy-clay-loam");
-    let mm: Vec<_> = r.rms.iter().map(|e| (e * 1e3).round()).collect();
+    let r = shipped();
+    let e = &r.rms;
+    let n = e.len();
+    let mm = mm(r);
     eprintln!(
         "RMS per pass (mm): {mm:?}; mean floor excess {:.1} mm",
         r.excess * 1e3
     );
-    // the error improves pass after pass (or stays within 2 mm once it has stalled) ...
-    assert!(r.rms.windows(2).all(|w| w[1] < w[0] + 0.002), "{mm:?}");
-    let n = r.rms.len();
-    assert!(r.rms[n - 1] < 0.5 * r.rms[0], "{mm:?}");
-    // ... until the convergence vanishes: the last pass gains less than a fifth of the
-    // mean gain of the passes before it (the arm's force limit at 70 bar against the
-    // compacted floor, as in the paper's Fig. 1)
-    let mean_gain = (r.rms[0] - r.rms[n - 2]) / (n - 2) as f64;
-    let last_gain = r.rms[n - 2] - r.rms[n - 1];
+    // The first pass in undisturbed soil and the level of the plateau, ±5 sd of the
+    // streams: a change of the soil, the arm or the controller that moves them by more
+    // than the encoder noise fails (the 2× supply gives 253 mm and 15 mm).
+    assert!((e[0] - 0.4703).abs() <= 0.0085, "pass 1: {mm:?}");
+    assert!((e[n - 1] - 0.02796).abs() <= 0.0039, "pass {n}: {mm:?}");
+    // It improves on every pass up to the collapse to the floor: smallest gain over
+    // passes 1–10 measured 2.44 mm anywhere, 4.47 mm shipped, 5 sd of the streams below
+    // is 0. Catches a soil that forgets the terrain (rebuilt before every pass: the RMS
+    // stays at 463–470 mm and rises by up to 3.2 mm).
+    assert!(e[..10].windows(2).all(|w| w[1] < w[0]), "{mm:?}");
+    // Then it stalls: no pass 11–14 is worse than the one before by 2 mm (largest rise
+    // measured 0.49 mm, at h/4; 0.30 + 4 sd of the streams = 1.9 mm; the forgetful soil
+    // rises by 5.3 mm) ...
+    assert!(e[9..].windows(2).all(|w| w[1] < w[0] + 0.002), "{mm:?}");
+    // ... and the convergence has vanished: passes 10–14 gain on average less than a
+    // tenth of the mean gain of passes 1–10 (measured 0.019–0.057 anywhere). Catches a
+    // cut still converging at pass 10: with 0.9×, 0.8×, 0.7× the supply pressure the
+    // collapse comes at passes 11–12, at pass 14 or not within 14 passes, and this
+    // ratio is 1.66, 2.96, 0.49.
+    let mean_gain = (e[0] - e[9]) / 9.0;
+    let late_gain = (e[9] - e[n - 1]) / (n - 10) as f64;
     assert!(
-        last_gain < 0.2 * mean_gain,
-        "last gain {last_gain:.3} m vs mean {mean_gain:.3} m: {mm:?}"
+        late_gain < 0.1 * mean_gain,
+        "gain per pass 10–{n} {late_gain:.4} m vs 1–10 {mean_gain:.4} m: {mm:?}"
     );
-    // the cut is not finished: bucket capacity (several passes) + compacted floor
-    assert!(r.excess > 0.01, "floor excess {:.4} m", r.excess);
+    // The cut is not finished: the floor stays above the profile by > 12 mm on average
+    // (15.2–25.1 mm measured anywhere, less 20 %). The arm's force limit keeps it there:
+    // twice the 70 bar supply leaves 4.5 mm. (Compaction does not: with the compaction
+    // rate 0 the run is the same shape, 27.2 mm at pass 14, 21.2 mm excess.)
+    assert!(r.excess > 0.012, "floor excess {:.4} m", r.excess);
 }
 
+/// The plateau reached within 10 passes (the last pass gains less than a fifth of the
+/// mean gain of the passes before it), which this test asserted until issue 14 measured
+/// it: it holds on encoder streams 1–8 at the shipped step (ratio 0.049–0.096) but not
+/// at h/2 or h/4, where the collapse to the floor is the tenth pass, nor on soil seed 2.
+#[test]
+#[ignore = "numbers: last gain / mean gain at pass 10 is 0.049–0.096 over streams 1–8 at 3 substeps, \
+            but 2.34–3.82 at 6 and 2.76–4.14 at 12 substeps (streams 1–8: the drop from 133–187 to \
+            33–38 mm is pass 9 → 10 there, pass 8 → 9 at h) and 0.298 on soil seed 2 (0.044–0.124 on 1–12 \
+            otherwise); over 14 passes the plateau holds everywhere (0.019–0.057 of the mean gain)"]
+fn fig1_the_plateau_is_reached_within_ten_passes() {
+    let mut failures = vec![];
+    for (substeps, soil_seed) in [(3, 7), (6, 7), (12, 7), (3, 2)] {
+        let r = run(10, substeps, soil_seed);
+        let e = &r.rms;
+        let mean_gain = (e[0] - e[8]) / 8.0;
+        let last_gain = e[8] - e[9];
+        println!(
+            "{substeps} substeps, soil seed {soil_seed}: last gain / mean gain {:.3}: {:?}",
+            last_gain / mean_gain,
+            mm(&r)
+        );
+        if last_gain >= 0.2 * mean_gain {
+            failures.push((substeps, soil_seed, last_gain / mean_gain));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// Measured over the 14 passes (streams 1–8 at h | h/2, h/4 | soil seeds 1–12):
+/// |terrain lost − dumped| ≤ 1.3e-15 of the section mass (~4500 kg) everywhere; the
+/// bucket is full on most passes, at most 7.1e-15 kg (one ulp of 56 kg) above C·ρ_loose;
+/// total dumped 421.5 kg shipped, 416.6–423.2 (sd 2.33) | 423.0–432.9, 420.8–429.7 |
+/// 403.8–430.4 kg.
 #[test]
 fn material_is_conserved_in_the_section() {
-    let r = run("sandy-clay-loam");
+    let r = shipped();
+    let b = BucketParams::default();
+    let loose = load_preset("sandy-clay-loam").unwrap().loose;
     let mut total = 0.0;
-    for (k, (lost, dumped)) in r.mass.iter().enumerate() {
+    for (k, &(section, lost, dumped)) in r.mass.iter().enumerate() {
+        // round-off of the terrain's sums: 1e-14 of the section mass, 8× the largest
+        // measured; any soil not booked (a leak of 5e-11 kg) fails
         assert!(
-            (lost - dumped).abs() < 1e-6 * 1e3 + 1e-9 * lost.abs(),
+            (lost - dumped).abs() <= 1e-14 * section,
             "pass {}: terrain lost {lost} kg, bucket dumped {dumped} kg",
             k + 1
         );
         // a bucket of rated heaped capacity 0.04 m³ carries at most C·ρ_loose; the heap
-        // in front of its lip that does not fit slumps back into the section
-        let b = BucketParams::default();
-        let loose = load_preset("sandy-clay-loam").unwrap().loose;
+        // in front of its lip that does not fit slumps back into the section (1e-12 kg:
+        // the cap is met with equality, up to one ulp measured)
         let bound = b.capacity * loose.density;
         assert!(
-            *dumped <= bound + 1e-9,
+            dumped <= bound + 1e-12,
             "pass {}: {dumped} kg > {bound} kg",
             k + 1
         );
         total += dumped;
     }
-    // the 60 cm × ~1 m × 0.45 m cut (~0.24 m³ ≈ 420 kg) needs several bucket loads
-    assert!(total > 150.0, "{total}");
+    // the 60 cm × ~1 m × 0.45 m cut (~0.24 m³ ≈ 420 kg) takes 14 passes of a 56 kg
+    // bucket that leaves a 2 cm floor: 5 sd of the streams around the shipped total. A
+    // bucket that keeps less of its load, or an arm that cuts deeper (2× supply:
+    // 372.6 kg), fails; the step moves it by at most +11.4 kg (within the bound).
+    assert!((total - 421.5).abs() <= 12.0, "{total} kg");
 }
 
 #[test]
@@ -178,8 +284,12 @@ fn compacted_floor_resists_more_at_the_same_nominal_depth() {
     a.relax(&ta, 1.0);
     b.relax(&tb, 1.0);
     let (fa, fb) = (a.force(&ta), b.force(&tb));
+    // measured 1505 N against 905 N, ratio 1.6627 on soil seeds 1–8 (no inclusions, so
+    // the seed does not enter), 1.6607 and 1.6588 with the drag at h/2 and h/4: 1.6 is
+    // 15× the step's spread below. Compaction that no longer strengthens the floor
+    // (ratio 1) fails.
     assert!(
-        fa.fx > 1.2 * fb.fx,
+        fa.fx > 1.6 * fb.fx,
         "compacted {} vs uncompacted {}",
         fa.fx,
         fb.fx
