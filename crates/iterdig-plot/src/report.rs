@@ -60,6 +60,22 @@ pub struct AnimPass {
     pub terrain: Vec<(f64, f64)>,
 }
 
+/// The headless-chromium flags under which the report is checked (docs/report.md
+/// §Browser check): no sandbox, GPU, network, first-run or sync side effects, so a
+/// check needs nothing but the file. Callers add `--user-data-dir`, the mode
+/// (`--dump-dom`, `--screenshot`) and the URL. One list so that the plot crate's
+/// browser test and the CLI's `reproduce` test render the report the same way.
+pub const CHROMIUM_HEADLESS_ARGS: &[&str] = &[
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+];
+
 /// Escape text for HTML element content and attribute values.
 pub fn escape_html(s: &str) -> String {
     let mut out = String::with_capacity(s.len());

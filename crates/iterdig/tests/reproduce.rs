@@ -249,15 +249,8 @@ fn check_in_chromium(bin: &Path, out: &Path) {
         out.join("report.html").canonicalize().unwrap().display()
     );
     let o = Command::new(bin)
+        .args(iterdig_plot::report::CHROMIUM_HEADLESS_ARGS)
         .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
             &format!("--user-data-dir={}", profile.display()),
             "--dump-dom",
             &url,
