@@ -126,6 +126,12 @@ fn entity(id: &str, frame: &str, pass: usize, lines: Vec<Polyline>) -> LineEntit
     }
 }
 
+/// The `/scene` update that draws `entities` at `t`; `None` when a pass has nothing
+/// to draw then (no terrain, reference or tip path), so no empty update is written.
+fn scene_update(t: u64, entities: &[LineEntity]) -> Option<Vec<u8>> {
+    (!entities.is_empty()).then(|| ros2::encode_scene_update(t, entities))
+}
+
 impl<'a> ExportRun<'a> {
     /// A run with only the field log and the controller name.
     pub fn new(log: &'a FieldLog, controller: &'a str) -> Self {
@@ -284,14 +290,8 @@ pub fn mcap_bytes(run: &ExportRun, path: &Path) -> Result<Vec<u8>, LogError> {
                 )],
             ));
         }
-        if !start_entities.is_empty() {
-            put(
-                &mut w,
-                topics::SCENE,
-                t0,
-                &ros2::encode_scene_update(t0, &start_entities),
-            )
-            .map_err(e)?;
+        if let Some(scene) = scene_update(t0, &start_entities) {
+            put(&mut w, topics::SCENE, t0, &scene).map_err(e)?;
         }
         let mut tip_path: Vec<[f64; 3]> = Vec::with_capacity(p.len());
         for i in 0..p.len() {
@@ -376,14 +376,8 @@ pub fn mcap_bytes(run: &ExportRun, path: &Path) -> Result<Vec<u8>, LogError> {
         if let Some(l) = terrain_line(k + 1) {
             end_entities.push(entity("terrain", WORLD_FRAME, pass, vec![l]));
         }
-        if !end_entities.is_empty() {
-            put(
-                &mut w,
-                topics::SCENE,
-                t_end,
-                &ros2::encode_scene_update(t_end, &end_entities),
-            )
-            .map_err(e)?;
+        if let Some(scene) = scene_update(t_end, &end_entities) {
+            put(&mut w, topics::SCENE, t_end, &scene).map_err(e)?;
         }
     }
     let mut meta: BTreeMap<String, String> = BTreeMap::new();
@@ -651,25 +645,23 @@ pub fn read_mcap(path: &Path, map: Option<&ImportMap>) -> Result<RawLog, LogErro
             .collect::<Vec<_>>()
             .join(", ")
     };
-    if raw.angles.t_ns.is_empty() {
-        return Err(err(
-            &m.joint_states,
-            None,
-            format!(
-                "no JointState message on this topic; the file has: {}",
-                listing()
-            ),
-        ));
-    }
-    if raw.commands.t_ns.is_empty() {
-        return Err(err(
-            &m.command_topic,
-            None,
-            format!(
-                "no command message on this topic; the file has: {}",
-                listing()
-            ),
-        ));
+    // The two required topics, in this order: one without messages is named, with
+    // what the file has instead.
+    let required = [
+        (&raw.angles, &m.joint_states, "JointState"),
+        (&raw.commands, &m.command_topic, "command"),
+    ];
+    for (series, topic, what) in required {
+        if series.t_ns.is_empty() {
+            return Err(err(
+                topic,
+                None,
+                format!(
+                    "no {what} message on this topic; the file has: {}",
+                    listing()
+                ),
+            ));
+        }
     }
     if rates_complete && !rates.t_ns.is_empty() {
         raw.rates = Some(rates);
