@@ -4,6 +4,7 @@
 //! (any name beyond the shipped four) appears in Fig. 7 and Fig. 8 beside the learners.
 
 use iterdig_experiments::field::{CutSpec, FieldRun, PAPER_CUTS};
+use iterdig_experiments::live::LiveResult;
 use iterdig_experiments::replay::DEFAULT_REPEAT;
 use iterdig_experiments::reproduce::{Reproduction, SweepSection, LIVE_CUTS};
 use iterdig_experiments::sensitivity::ClaySweep;
@@ -85,18 +86,16 @@ pub fn figures(ctx: &Context, r: &Reproduction) -> Vec<NamedFigure> {
         ));
     }
     figs.push(("fig8_rms".into(), format!("Fig. 8 — RMS distance between the bucket tip and the reference per pass; passes after M repeat the last recorded disturbance ({DEFAULT_REPEAT} asterisk passes)."), plot::fig8_rms(&fig8_data(r))));
-    let series: Vec<(String, Vec<f64>)> = r
-        .live
-        .controllers
-        .iter()
-        .map(|l| (l.controller.to_uppercase(), l.mean_rms_m.clone()))
-        .collect();
-    let clamped: Vec<(String, Vec<f64>)> = r
-        .live
-        .controllers
-        .iter()
-        .map(|l| (l.controller.to_uppercase(), l.clamped_fraction.clone()))
-        .collect();
+    // Fig. 9c's two panels: one series per live controller (upper-case name).
+    let per_controller = |field: fn(&LiveResult) -> &Vec<f64>| -> Vec<(String, Vec<f64>)> {
+        r.live
+            .controllers
+            .iter()
+            .map(|l| (l.controller.to_uppercase(), field(l).clone()))
+            .collect()
+    };
+    let series = per_controller(|l| &l.mean_rms_m);
+    let clamped = per_controller(|l| &l.clamped_fraction);
     figs.push(("fig9c_live".into(), format!("Fig. 9c — average RMS tip error per pass over {LIVE_CUTS} cuts at seeded sandy-clay-loam sites (rocks more frequent with depth), DLC vs VSO; lower panel: share of samples with some valve command at ±1 (clamped_fraction)."), plot::fig9c_average_error(&series, &clamped)));
     figs.push((
         "trench".into(),
