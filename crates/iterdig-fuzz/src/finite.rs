@@ -54,6 +54,14 @@ macro_rules! ok_scalars {
     )*};
 }
 
+/// Every compound opens the same [`Seq`]: names and lengths do not matter for the
+/// search, only the elements it then visits.
+macro_rules! compounds {
+    ($($m:ident($($t:ty),*)),*) => {$(
+        fn $m(self, $(_: $t),*) -> Result<Seq<'a>, Never> { Ok(Seq { f: self, i: 0 }) }
+    )*};
+}
+
 impl<'a> ser::Serializer for &'a mut Finder {
     type Ok = ();
     type Error = Never;
@@ -108,39 +116,15 @@ impl<'a> ser::Serializer for &'a mut Finder {
     ) -> Result<(), Never> {
         self.nested(variant.to_string(), v)
     }
-    fn serialize_seq(self, _: Option<usize>) -> Result<Seq<'a>, Never> {
-        Ok(Seq { f: self, i: 0 })
-    }
-    fn serialize_tuple(self, _: usize) -> Result<Seq<'a>, Never> {
-        Ok(Seq { f: self, i: 0 })
-    }
-    fn serialize_tuple_struct(self, _: &'static str, _: usize) -> Result<Seq<'a>, Never> {
-        Ok(Seq { f: self, i: 0 })
-    }
-    fn serialize_tuple_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Seq<'a>, Never> {
-        Ok(Seq { f: self, i: 0 })
-    }
-    fn serialize_map(self, _: Option<usize>) -> Result<Seq<'a>, Never> {
-        Ok(Seq { f: self, i: 0 })
-    }
-    fn serialize_struct(self, _: &'static str, _: usize) -> Result<Seq<'a>, Never> {
-        Ok(Seq { f: self, i: 0 })
-    }
-    fn serialize_struct_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Seq<'a>, Never> {
-        Ok(Seq { f: self, i: 0 })
-    }
+    compounds!(
+        serialize_seq(Option<usize>),
+        serialize_tuple(usize),
+        serialize_tuple_struct(&'static str, usize),
+        serialize_tuple_variant(&'static str, u32, &'static str, usize),
+        serialize_map(Option<usize>),
+        serialize_struct(&'static str, usize),
+        serialize_struct_variant(&'static str, u32, &'static str, usize)
+    );
 }
 
 /// Every compound: elements are visited with an index or field name in the path.

@@ -32,6 +32,23 @@ pub fn by_name(name: &str) -> Option<Target> {
     all().into_iter().find(|t| t.name == name)
 }
 
+/// A TOML target: mutations of its `seeds` only (no generator), with the dictionary
+/// of its `keys`.
+fn toml_target(
+    name: &'static str,
+    seeds: Vec<Vec<u8>>,
+    keys: &[&str],
+    check: fn(&[u8]) -> Result<Verdict, String>,
+) -> Target {
+    Target {
+        name,
+        seeds,
+        dict: toml_dict(keys),
+        generate: None,
+        check,
+    }
+}
+
 fn toml_dict(keys: &[&str]) -> Vec<Vec<u8>> {
     let mut d: Vec<Vec<u8>> = [
         "\n[x]\n",
@@ -79,58 +96,69 @@ fn finite<T: serde::Serialize>(v: &T, what: &str) -> Result<(), String> {
     }
 }
 
+/// The verdict on one parse, the same for every target: a rejection must carry a
+/// clean message ([`check_message`]); an accepted `what` must hold no non-finite
+/// value and pass `invariants` (the target's own checks).
+fn verdict<T: serde::Serialize, E: std::fmt::Display>(
+    parsed: Result<T, E>,
+    what: &str,
+    invariants: impl FnOnce(&T) -> Result<(), String>,
+) -> Result<Verdict, String> {
+    match parsed {
+        Err(e) => check_message(&e.to_string()),
+        Ok(v) => {
+            finite(&v, what)?;
+            invariants(&v)?;
+            Ok(Verdict::Accepted)
+        }
+    }
+}
+
 // ---------------------------------------------------------------- machine TOML
 
 fn machine_toml() -> Target {
     let full = iterdig_sim::config::DEFAULT_CONFIG_TOML;
-    Target {
-        name: "machine-toml",
-        // Comment-free copies weighted 3:1: the same keys in half the bytes.
-        seeds: vec![
-            full.as_bytes().to_vec(),
-            strip_comments(full).into_bytes(),
-            strip_comments(full).into_bytes(),
-            strip_comments(full).into_bytes(),
-        ],
-        dict: toml_dict(&[
-            "kp",
-            "com",
-            "sample_rate_hz",
-            "substeps",
-            "bore",
-            "duration",
-        ]),
-        generate: None,
-        check: check_machine,
-    }
+    // Comment-free copies weighted 3:1: the same keys in half the bytes.
+    let seeds = vec![
+        full.as_bytes().to_vec(),
+        strip_comments(full).into_bytes(),
+        strip_comments(full).into_bytes(),
+        strip_comments(full).into_bytes(),
+    ];
+    let keys = [
+        "kp",
+        "com",
+        "sample_rate_hz",
+        "substeps",
+        "bore",
+        "duration",
+    ];
+    toml_target("machine-toml", seeds, &keys, check_machine)
 }
 
 fn check_machine(input: &[u8]) -> Result<Verdict, String> {
     let text = text_of(input);
-    match MachineConfig::from_toml_str(&text, "fuzz.toml") {
-        Err(e) => check_message(&e.to_string()),
-        Ok(cfg) => {
-            finite(&cfg, "machine file")?;
-            // A validated configuration must build its model and either give a
-            // reference path or a clean error (never a panic).
-            let m = cfg.machine();
-            // The reference depends on the arm and the path only: most accepted cases
-            // mutate other tables, so each distinct (arm, path) is computed once.
-            if !first_time(&format!("{:?}{:?}", cfg.arm, cfg.path)) {
-                return Ok(Verdict::Accepted);
-            }
-            match iterdig_model::path::cut_reference(&m.arm, &cfg.path) {
-                Ok(r) => {
-                    let bad = r.joints.q.iter().chain(&r.joints.qd).chain(&r.joints.qdd);
-                    if bad.flat_map(|v| v.iter()).any(|x| !x.is_finite()) {
-                        return Err("accepted path gives a non-finite reference".into());
-                    }
-                }
-                Err(e) => check_message(&e.to_string()).map(|_| ())?,
-            }
-            Ok(Verdict::Accepted)
+    let parsed = MachineConfig::from_toml_str(&text, "fuzz.toml");
+    verdict(parsed, "machine file", |cfg| {
+        // A validated configuration must build its model and either give a
+        // reference path or a clean error (never a panic).
+        let m = cfg.machine();
+        // The reference depends on the arm and the path only: most accepted cases
+        // mutate other tables, so each distinct (arm, path) is computed once.
+        if !first_time(&format!("{:?}{:?}", cfg.arm, cfg.path)) {
+            return Ok(());
         }
-    }
+        match iterdig_model::path::cut_reference(&m.arm, &cfg.path) {
+            Ok(r) => {
+                let bad = r.joints.q.iter().chain(&r.joints.qd).chain(&r.joints.qdd);
+                if bad.flat_map(|v| v.iter()).any(|x| !x.is_finite()) {
+                    return Err("accepted path gives a non-finite reference".into());
+                }
+            }
+            Err(e) => check_message(&e.to_string()).map(|_| ())?,
+        }
+        Ok(())
+    })
 }
 
 /// True the first time this thread sees `key` (a bounded memo: cleared when full).
@@ -156,28 +184,20 @@ fn first_time(key: &str) -> bool {
 
 fn settings_toml() -> Target {
     let full = iterdig_experiments::setup::DEFAULT_CONTROLLERS_TOML;
-    Target {
-        name: "settings-toml",
-        seeds: vec![
-            full.as_bytes().to_vec(),
-            strip_comments(full).into_bytes(),
-            b"[ilc]\np = [1.0, 1.0, 1.0]\n[dlc]\n[vso]\n".to_vec(),
-        ],
-        dict: toml_dict(&["p", "d", "q_filter_hz", "diff_order", "l2", "w", "gamma_e"]),
-        generate: None,
-        check: check_settings,
-    }
+    let seeds = vec![
+        full.as_bytes().to_vec(),
+        strip_comments(full).into_bytes(),
+        b"[ilc]\np = [1.0, 1.0, 1.0]\n[dlc]\n[vso]\n".to_vec(),
+    ];
+    let keys = ["p", "d", "q_filter_hz", "diff_order", "l2", "w", "gamma_e"];
+    toml_target("settings-toml", seeds, &keys, check_settings)
 }
 
 fn check_settings(input: &[u8]) -> Result<Verdict, String> {
     let text = text_of(input);
-    match iterdig_experiments::ControllerSettings::from_toml_str(&text, "fuzz.toml", 0.01) {
-        Err(e) => check_message(&format!("{e:#}")),
-        Ok(s) => {
-            finite(&s, "settings file")?;
-            Ok(Verdict::Accepted)
-        }
-    }
+    let parsed = iterdig_experiments::ControllerSettings::from_toml_str(&text, "fuzz.toml", 0.01)
+        .map_err(|e| format!("{e:#}"));
+    verdict(parsed, "settings file", |_| Ok(()))
 }
 
 // ---------------------------------------------------------------- soil TOML
@@ -189,34 +209,46 @@ fn soil_toml() -> Target {
         seeds.push(text.as_bytes().to_vec());
         seeds.push(strip_comments(text).into_bytes());
     }
-    Target {
-        name: "soil-toml",
-        seeds,
-        dict: toml_dict(&[
-            "phi_deg",
-            "cohesion",
-            "density",
-            "rate",
-            "radius_max",
-            "strength",
-        ]),
-        generate: None,
-        check: check_soil,
-    }
+    let keys = [
+        "phi_deg",
+        "cohesion",
+        "density",
+        "rate",
+        "radius_max",
+        "strength",
+    ];
+    toml_target("soil-toml", seeds, &keys, check_soil)
 }
 
 fn check_soil(input: &[u8]) -> Result<Verdict, String> {
     let text = text_of(input);
-    match iterdig_soil::parse_soil(&text, "fuzz.toml") {
-        Err(e) => check_message(&e.to_string()),
-        Ok(s) => {
-            finite(&s, "soil file")?;
-            Ok(Verdict::Accepted)
-        }
-    }
+    verdict(
+        iterdig_soil::parse_soil(&text, "fuzz.toml"),
+        "soil file",
+        |_| Ok(()),
+    )
 }
 
 // ---------------------------------------------------------------- CSV helpers
+
+/// A CSV target whose seeds are the first four documents of its own generator (seeded
+/// with `rng_seed`), the generator also serving as the fuzzer's source of fresh cases.
+fn generated_csv(
+    name: &'static str,
+    rng_seed: u64,
+    dict: Vec<Vec<u8>>,
+    generate: fn(&mut Rng) -> Vec<u8>,
+    check: fn(&[u8]) -> Result<Verdict, String>,
+) -> Target {
+    let mut rng = Rng::new(rng_seed);
+    Target {
+        name,
+        seeds: (0..4).map(|_| generate(&mut rng)).collect(),
+        dict,
+        generate: Some(generate),
+        check,
+    }
+}
 
 fn csv_dict(header: &str) -> Vec<Vec<u8>> {
     let mut d: Vec<Vec<u8>> = [
@@ -262,14 +294,8 @@ fn line_end(rng: &mut Rng) -> &'static str {
 // ---------------------------------------------------------------- dataset CSV
 
 fn dataset_csv() -> Target {
-    let mut rng = Rng::new(1);
-    Target {
-        name: "dataset-csv",
-        seeds: (0..4).map(|_| gen_dataset(&mut rng)).collect(),
-        dict: csv_dict(iterdig_io::DATASET_HEADER),
-        generate: Some(gen_dataset),
-        check: check_dataset,
-    }
+    let dict = csv_dict(iterdig_io::DATASET_HEADER);
+    generated_csv("dataset-csv", 1, dict, gen_dataset, check_dataset)
 }
 
 fn gen_dataset(rng: &mut Rng) -> Vec<u8> {
@@ -288,37 +314,25 @@ fn gen_dataset(rng: &mut Rng) -> Vec<u8> {
 }
 
 fn check_dataset(input: &[u8]) -> Result<Verdict, String> {
-    match read_dataset_from(Cursor::new(input.to_vec()), "fuzz/cut_F.csv") {
-        Err(e) => check_message(&e.to_string()),
-        Ok(ds) => {
-            finite(&ds, "dataset")?;
-            if ds.passes.is_empty() || ds.passes.iter().any(Vec::is_empty) {
-                return Err("accepted a dataset with an empty pass".into());
-            }
-            Ok(Verdict::Accepted)
+    let parsed = read_dataset_from(Cursor::new(input.to_vec()), "fuzz/cut_F.csv");
+    verdict(parsed, "dataset", |ds| {
+        if ds.passes.is_empty() || ds.passes.iter().any(Vec::is_empty) {
+            return Err("accepted a dataset with an empty pass".into());
         }
-    }
+        Ok(())
+    })
 }
 
 // ---------------------------------------------------------------- field-log CSV
 
 fn field_log_csv() -> Target {
-    let mut rng = Rng::new(2);
-    Target {
-        name: "fieldlog-csv",
-        seeds: (0..4).map(|_| gen_field_log(&mut rng)).collect(),
-        dict: {
-            let mut d = csv_dict(&FIELD_LOG_COLUMNS.join(","));
-            d.extend(
-                FIELD_LOG_COLUMNS
-                    .iter()
-                    .map(|c| format!(",{c}").into_bytes()),
-            );
-            d
-        },
-        generate: Some(gen_field_log),
-        check: check_field_log,
-    }
+    let mut dict = csv_dict(&FIELD_LOG_COLUMNS.join(","));
+    dict.extend(
+        FIELD_LOG_COLUMNS
+            .iter()
+            .map(|c| format!(",{c}").into_bytes()),
+    );
+    generated_csv("fieldlog-csv", 2, dict, gen_field_log, check_field_log)
 }
 
 fn gen_field_log(rng: &mut Rng) -> Vec<u8> {
@@ -363,41 +377,32 @@ fn gen_field_log(rng: &mut Rng) -> Vec<u8> {
 }
 
 fn check_field_log(input: &[u8]) -> Result<Verdict, String> {
-    match read_field_log_from(Cursor::new(input.to_vec()), "fuzz/log.csv") {
-        Err(e) => check_message(&e.to_string()),
-        Ok(log) => {
-            finite(&log, "field log")?;
-            for (k, p) in log.passes.iter().enumerate() {
-                let n = p.time.len();
-                let ok = n > 0
-                    && p.q.len() == n
-                    && p.u.len() == n
-                    && p.qd.as_ref().is_none_or(|v| v.len() == n)
-                    && p.tip.as_ref().is_none_or(|v| v.len() == n)
-                    && p.soil_force.as_ref().is_none_or(|v| v.len() == n);
-                if !ok {
-                    return Err(format!(
-                        "accepted a field log whose pass {} has inconsistent lengths",
-                        k + 1
-                    ));
-                }
+    let parsed = read_field_log_from(Cursor::new(input.to_vec()), "fuzz/log.csv");
+    verdict(parsed, "field log", |log| {
+        for (k, p) in log.passes.iter().enumerate() {
+            let n = p.time.len();
+            let ok = n > 0
+                && p.q.len() == n
+                && p.u.len() == n
+                && p.qd.as_ref().is_none_or(|v| v.len() == n)
+                && p.tip.as_ref().is_none_or(|v| v.len() == n)
+                && p.soil_force.as_ref().is_none_or(|v| v.len() == n);
+            if !ok {
+                return Err(format!(
+                    "accepted a field log whose pass {} has inconsistent lengths",
+                    k + 1
+                ));
             }
-            Ok(Verdict::Accepted)
         }
-    }
+        Ok(())
+    })
 }
 
 // ---------------------------------------------------------------- terrain CSV
 
 fn terrain_csv() -> Target {
-    let mut rng = Rng::new(3);
-    Target {
-        name: "terrain-csv",
-        seeds: (0..4).map(|_| gen_terrain(&mut rng)).collect(),
-        dict: csv_dict(iterdig_io::TERRAIN_HEADER),
-        generate: Some(gen_terrain),
-        check: check_terrain,
-    }
+    let dict = csv_dict(iterdig_io::TERRAIN_HEADER);
+    generated_csv("terrain-csv", 3, dict, gen_terrain, check_terrain)
 }
 
 fn gen_terrain(rng: &mut Rng) -> Vec<u8> {
@@ -415,11 +420,6 @@ fn gen_terrain(rng: &mut Rng) -> Vec<u8> {
 }
 
 fn check_terrain(input: &[u8]) -> Result<Verdict, String> {
-    match read_terrain_from(Cursor::new(input.to_vec()), "fuzz/terrain.csv") {
-        Err(e) => check_message(&e.to_string()),
-        Ok(rows) => {
-            finite(&rows, "terrain file")?;
-            Ok(Verdict::Accepted)
-        }
-    }
+    let parsed = read_terrain_from(Cursor::new(input.to_vec()), "fuzz/terrain.csv");
+    verdict(parsed, "terrain file", |_| Ok(()))
 }
