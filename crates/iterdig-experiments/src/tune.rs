@@ -403,10 +403,18 @@ pub fn tune_grid(
         ctx.rebuilt(ctx.cfg.clone(), s)
     };
     let dt = ctx.reference.joints.dt;
-    // A point the controller's own rules refuse (a DLC half width too narrow for its
+    // One ILC or DLC grid point: the trial with `set` applied to the settings. A point
+    // the controller's own rules refuse (`valid`: a DLC half width too narrow for its
     // diff_order, …) is an input error naming the point.
-    let admissible = |label: &str, r: std::result::Result<(), iterdig_control::ControlError>| {
-        r.map_err(|e| ExperimentError::Input(format!("tune grid point {label}: {e}")))
+    let point = |kind: ControllerKind,
+                 label: String,
+                 valid: std::result::Result<(), iterdig_control::ControlError>,
+                 set: &dyn Fn(&mut ControllerSettings)|
+     -> Result<(ControllerKind, String, Context)> {
+        valid.map_err(|e| {
+            ExperimentError::Input(format!("tune grid point {} {label}: {e}", kind.name()))
+        })?;
+        Ok((kind, label, clone_ctx(set)?))
     };
     if let Some(g) = &grid.ilc {
         for &p in &g.p {
@@ -419,12 +427,10 @@ pub fn tune_grid(
                         ..ctx.controllers.ilc.clone()
                     };
                     let label = format!("p = {p}, d = {dd}, q_filter_hz = {q:?}");
-                    admissible(&format!("ilc {label}"), ilc.validate(dt))?;
-                    trials.push((
-                        ControllerKind::Ilc,
-                        label,
-                        clone_ctx(&|s| s.ilc = ilc.clone())?,
-                    ));
+                    let valid = ilc.validate(dt);
+                    trials.push(point(ControllerKind::Ilc, label, valid, &|s| {
+                        s.ilc = ilc.clone()
+                    })?);
                 }
             }
         }
@@ -438,12 +444,10 @@ pub fn tune_grid(
                     ..ctx.controllers.dlc.clone()
                 };
                 let label = format!("diff_half_width = {hw}, q_filter_hz = {q:?}");
-                admissible(&format!("dlc {label}"), dlc.validate(dt))?;
-                trials.push((
-                    ControllerKind::Dlc,
-                    label,
-                    clone_ctx(&|s| s.dlc = dlc.clone())?,
-                ));
+                let valid = dlc.validate(dt);
+                trials.push(point(ControllerKind::Dlc, label, valid, &|s| {
+                    s.dlc = dlc.clone()
+                })?);
             }
         }
     }
