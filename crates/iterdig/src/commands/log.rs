@@ -8,7 +8,8 @@ use iterdig_io::{read_field_log, read_terrain, write_field_log};
 use iterdig_log::mcap_io::ExportRun;
 use iterdig_log::{import_log, write_mcap, ImportMap, LogError};
 use iterdig_model::path::cut_reference;
-use std::path::PathBuf;
+use iterdig_sim::MachineConfig;
+use std::path::{Path, PathBuf};
 
 /// Import a log as a field log, or export a field log as MCAP.
 #[derive(clap::Subcommand)]
@@ -63,6 +64,19 @@ pub fn log_error(e: LogError) -> CliError {
     }
 }
 
+/// The machine file (`config`, default the built-in one) of a subcommand writing
+/// `out`, once `out` is known to overwrite none of `inputs` nor the machine file: the
+/// refusal comes before anything is read.
+fn config_for(
+    out: &Path,
+    inputs: [Option<&Path>; 2],
+    config: Option<&Path>,
+) -> Result<MachineConfig> {
+    let [a, b] = inputs;
+    ensure_outputs_not_inputs(&[out.to_path_buf()], &[a, b, config])?;
+    Ok(load_config(config)?)
+}
+
 /// Runs the command.
 pub fn run(a: Args) -> Result {
     match a {
@@ -72,11 +86,7 @@ pub fn run(a: Args) -> Result {
             map,
             config,
         } => {
-            ensure_outputs_not_inputs(
-                std::slice::from_ref(&out),
-                &[Some(&file), map.as_deref(), config.as_deref()],
-            )?;
-            let cfg = load_config(config.as_deref())?;
+            let cfg = config_for(&out, [Some(&file), map.as_deref()], config.as_deref())?;
             let map = map
                 .map(|m| ImportMap::from_file(&m))
                 .transpose()
@@ -96,11 +106,7 @@ pub fn run(a: Args) -> Result {
             with_cut_reference,
             config,
         } => {
-            ensure_outputs_not_inputs(
-                std::slice::from_ref(&mcap),
-                &[Some(&log), terrain.as_deref(), config.as_deref()],
-            )?;
-            let cfg = load_config(config.as_deref())?;
+            let cfg = config_for(&mcap, [Some(&log), terrain.as_deref()], config.as_deref())?;
             let machine = cfg.machine();
             let field = read_field_log(&log).map_err(CliError::input)?;
             let profiles = terrain
