@@ -3,7 +3,7 @@
 //! value and expected range), IK errors, and the JSON outputs.
 
 mod common;
-use common::{argv, exits_with, iterdig, numbers};
+use common::{argv, exits_with, iterdig, numbers, succeeds};
 
 use serde_json::Value;
 use std::path::PathBuf;
@@ -175,11 +175,10 @@ fn unreachable_ik_names_the_coordinates() {
         "{err}"
     );
     // A reachable target round-trips through forward kinematics (L = 1.7, 0.9, 0.45).
-    let (code, out, err) = iterdig(&argv(
+    let (out, _) = succeeds(&argv(
         "inspect ik --x 1.8 --z -1.15 --attack -2.15 --json",
         &[],
     ));
-    assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
     let q: Vec<f64> = numbers(&v["q"]);
     let (t1, t2, t3) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
@@ -195,11 +194,10 @@ fn matrix(v: &Value) -> Vec<Vec<f64>> {
 
 #[test]
 fn inspect_dynamics_json() {
-    let (code, out, err) = iterdig(&argv(
+    let (out, err) = succeeds(&argv(
         "inspect dynamics --q 0.1,-1.2,-0.9 --qd 0.3,-0.2,0.5 --qdd 1,-2,3 --json",
         &[],
     ));
-    assert_eq!(code, 0, "{err}");
     assert!(!err.contains("warning"), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
     let m = matrix(&v["mass_matrix"]);
@@ -230,8 +228,7 @@ fn inspect_dynamics_json() {
     assert!((g[2] - g3).abs() < 1e-9, "g3 = {}, by hand {g3}", g[2]);
 
     // Outside the limits: evaluated anyway, with a warning.
-    let (code, out, err) = iterdig(&["inspect", "dynamics", "--q", "3,-1,0", "--json"]);
-    assert_eq!(code, 0, "{err}");
+    let (out, err) = succeeds(&["inspect", "dynamics", "--q", "3,-1,0", "--json"]);
     assert!(err.contains("warning") && err.contains("boom"), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
     assert!(v["mass_matrix"].is_array());
@@ -242,8 +239,7 @@ fn inspect_dynamics_json() {
 
 #[test]
 fn inspect_path_json() {
-    let (code, out, err) = iterdig(&["inspect", "path", "--json"]);
-    assert_eq!(code, 0, "{err}");
+    let (out, _) = succeeds(&["inspect", "path", "--json"]);
     let v: Value = serde_json::from_str(&out).unwrap();
     let t = numbers(&v["time_s"]);
     let (x, z) = (numbers(&v["tip_x"]), numbers(&v["tip_z"]));
@@ -342,8 +338,7 @@ fn natural_frequencies_from_toml(cfg: &toml::Value, q: &[f64]) -> [f64; 3] {
 
 #[test]
 fn inspect_arm_json_matches_the_toml() {
-    let (code, out, err) = iterdig(&["inspect", "arm", "--json"]);
-    assert_eq!(code, 0, "{err}");
+    let (out, _) = succeeds(&["inspect", "arm", "--json"]);
     let v: Value = serde_json::from_str(&out).unwrap();
     let cfg: toml::Value = toml::from_str(PC05).unwrap();
     assert_eq!(v["gravity"].as_f64(), cfg["arm"]["gravity"].as_float());
@@ -407,8 +402,7 @@ fn inspect_arm_json_matches_the_toml() {
 
 #[test]
 fn bench_json_has_the_figures() {
-    let (code, out, err) = iterdig(&["bench", "--json", "--repeats", "3"]);
-    assert_eq!(code, 0, "{err}");
+    let (out, _) = succeeds(&["bench", "--json", "--repeats", "3"]);
     let v: Value = serde_json::from_str(&out).unwrap();
     for k in [
         "substep_ns",

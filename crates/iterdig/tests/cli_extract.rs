@@ -1,7 +1,7 @@
 //! `iterdig field` then `iterdig dataset extract`, run as the built binary.
 
 mod common;
-use common::{argv, iterdig, rms, s, tmp};
+use common::{argv, iterdig, rms, s, succeeds, tmp};
 
 /// This file's temporary folders: `iterdig-extraction-<pid>-<name>`.
 const P: &str = "extraction";
@@ -12,18 +12,16 @@ use iterdig_experiments::Context;
 fn cli_extract_on_a_field_log() {
     let dir = tmp(P, "field");
     let fdir = dir.join("field");
-    let (c, _, e) = iterdig(&argv(
+    succeeds(&argv(
         "field --soil sandy-clay-loam --passes 2 --out {}",
         &[s(&fdir)],
     ));
-    assert_eq!(c, 0, "field failed: {e}");
     let out = dir.join("ds").join("cut_X.csv");
     std::fs::create_dir_all(out.parent().unwrap()).unwrap();
-    let (c, _, e) = iterdig(&argv(
+    succeeds(&argv(
         "dataset extract {} --out {}",
         &[s(&fdir.join("field_log.csv")), s(&out)],
     ));
-    assert_eq!(c, 0, "extract failed: {e}");
     let ds = iterdig_io::read_dataset(&out).expect("extracted dataset parses");
     let n = Context::builtin().unwrap().reference.joints.len();
     assert_eq!(ds.name, "X");

@@ -6,7 +6,7 @@
 //! terminal escaped, and messages never repeat themselves.
 
 mod common;
-use common::{argv, exits_with, iterdig, root, run_with, s, tmp};
+use common::{argv, exits_with, iterdig, root, run_with, s, succeeds, tmp};
 
 /// This file's temporary folders: `iterdig-cli-harden-<pid>-<name>`.
 const P: &str = "cli-harden";
@@ -80,11 +80,10 @@ fn counts_have_stated_limits_named_in_exit_2_messages() {
 
 #[test]
 fn negative_values_parse_as_numbers() {
-    let (code, out, err) = iterdig(&argv(
+    let (out, _) = succeeds(&argv(
         "inspect soil --depth 0.2 --rake 1.0 --velocity -5",
         &[],
     ));
-    assert_eq!(code, 0, "{err}");
     assert!(out.contains("depth"), "{out}");
     // A negative length is parsed, then refused by the range check (not by clap).
     let err = exits_with(2, &["trench", "--length", "-4"]);

@@ -2,7 +2,7 @@
 //! `log export`, run as the built binary (issue 13).
 
 mod common;
-use common::{argv, exits_with, iterdig, numbers, s, tmp};
+use common::{argv, exits_with, file, numbers, s, succeeds, tmp};
 
 /// This file's temporary folders: `iterdig-cli-logs-<pid>-<name>`.
 const P: &str = "cli-logs";
@@ -16,16 +16,14 @@ const P: &str = "cli-logs";
 fn excitation_identify_and_mcap_round_trip_through_the_cli() {
     let dir = tmp(P, "exc");
     let mcap = dir.join("run.mcap");
-    let (c, out, e) = iterdig(&argv(
+    succeeds(&argv(
         "field --soil none --path excitation --passes 1 --out {} --mcap {}",
         &[s(&dir), s(&mcap)],
     ));
-    assert_eq!(c, 0, "{out}{e}");
     assert!(!dir.join("terrain.csv").exists());
     let log = dir.join("field_log.csv");
     let machine = dir.join("machine.toml");
-    let (c, out, e) = iterdig(&["identify", "--log", s(&log), "--out", s(&machine), "--json"]);
-    assert_eq!(c, 0, "{out}{e}");
+    let (out, _) = succeeds(&["identify", "--log", s(&log), "--out", s(&machine), "--json"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     for est in v["estimates"].as_array().unwrap() {
         let (base, value) = (
@@ -38,12 +36,11 @@ fn excitation_identify_and_mcap_round_trip_through_the_cli() {
             assert!((value / base - 1.0).abs() < 0.05, "{est}");
         }
     }
-    let (c, out, e) = iterdig(&["inspect", "arm", "--config", s(&machine)]);
-    assert_eq!(c, 0, "identified file rejected by --config: {out}{e}");
+    // The identified file is a machine file `--config` accepts.
+    succeeds(&["inspect", "arm", "--config", s(&machine)]);
 
     let back = dir.join("back.csv");
-    let (c, out, e) = iterdig(&["log", "import", s(&mcap), "--out", s(&back)]);
-    assert_eq!(c, 0, "{out}{e}");
+    let (out, _) = succeeds(&["log", "import", s(&mcap), "--out", s(&back)]);
     assert!(out.contains("1 passes, 4001 samples"), "{out}");
     let a = iterdig_io::read_field_log(&log).unwrap();
     let b = iterdig_io::read_field_log(&back).unwrap();
@@ -65,19 +62,17 @@ fn excitation_identify_and_mcap_round_trip_through_the_cli() {
     assert!(d <= 1e-12, "{d}");
 
     let again = dir.join("again.mcap");
-    let (c, out, e) = iterdig(&argv(
+    succeeds(&argv(
         "log export {} --mcap {} --controller ct",
         &[s(&log), s(&again)],
     ));
-    assert_eq!(c, 0, "{out}{e}");
     assert!(again.is_file());
 }
 
 #[test]
 fn bad_logs_exit_2_naming_the_place() {
     let dir = tmp(P, "bad");
-    let f = dir.join("x.csv");
-    std::fs::write(&f, "time_s,q_boom,q_stick,q_bucket,u_boom,u_stick,u_bucket\n0,0,0,0,0,0,0\n0.01,0,nan?,0,0,0,0\n").unwrap();
+    let f = file(&dir, "x.csv", "time_s,q_boom,q_stick,q_bucket,u_boom,u_stick,u_bucket\n0,0,0,0,0,0,0\n0.01,0,nan?,0,0,0,0\n");
     let e = exits_with(2, &["log", "import", s(&f), "--out", s(&dir.join("o.csv"))]);
     assert!(e.contains("line 3") && e.contains("q_stick"), "{e}");
     assert!(!dir.join("o.csv").exists());
@@ -115,11 +110,10 @@ fn max_diff(a: &iterdig_io::FieldLog, b: &iterdig_io::FieldLog) -> f64 {
 fn live_replay_and_trench_write_their_runs_as_mcap() {
     let dir = tmp(P, "runs");
     let live = dir.join("live.mcap");
-    let (c, out, e) = iterdig(&argv(
+    succeeds(&argv(
         "live --cuts 2 --passes 2 --controllers dlc --seed 9 --mcap {}",
         &[s(&live)],
     ));
-    assert_eq!(c, 0, "{out}{e}");
     assert!(!live.exists(), "several runs: one file per run");
     let site2 = dir.join("live-dlc-site2.mcap");
     assert!(dir.join("live-dlc-site1.mcap").is_file() && site2.is_file());
@@ -127,14 +121,12 @@ fn live_replay_and_trench_write_their_runs_as_mcap() {
     let seed = &meta["iterdig"]["site_seed"];
     assert_eq!(seed, &iterdig_model::rng::derive_seed(9, 1).to_string());
     let field = dir.join("field");
-    let (c, out, e) = iterdig(&argv(
+    succeeds(&argv(
         "field --passes 2 --controller dlc --seed {} --out {}",
         &[seed, s(&field)],
     ));
-    assert_eq!(c, 0, "{out}{e}");
     let back = dir.join("site2.csv");
-    let (c, out, e) = iterdig(&["log", "import", s(&site2), "--out", s(&back)]);
-    assert_eq!(c, 0, "{out}{e}");
+    succeeds(&["log", "import", s(&site2), "--out", s(&back)]);
     let a = iterdig_io::read_field_log(field.join("field_log.csv")).unwrap();
     let b = iterdig_io::read_field_log(&back).unwrap();
     let d = max_diff(&a, &b);
@@ -142,29 +134,26 @@ fn live_replay_and_trench_write_their_runs_as_mcap() {
 
     let replay = dir.join("replay.mcap");
     let data = common::root().join("data/paper/cut_B.csv");
-    let (c, out, e) = iterdig(&argv(
+    succeeds(&argv(
         "replay --data {} --controllers ilc --repeat 1 --mcap {}",
         &[s(&data), s(&replay)],
     ));
-    assert_eq!(c, 0, "{out}{e}");
     let meta = iterdig_log::mcap_io::read_metadata(&replay).unwrap();
     assert_eq!(meta["iterdig"]["controller"], "ilc");
     assert_eq!(meta["iterdig"]["cut"], "B");
     let recorded: usize = meta["iterdig"]["recorded_passes"].parse().unwrap();
     let back = dir.join("replay.csv");
-    let (c, out, e) = iterdig(&["log", "import", s(&replay), "--out", s(&back)]);
-    assert_eq!(c, 0, "{out}{e}");
+    succeeds(&["log", "import", s(&replay), "--out", s(&back)]);
     assert_eq!(
         iterdig_io::read_field_log(&back).unwrap().passes.len(),
         recorded + 1
     );
 
     let trench = dir.join("trench.mcap");
-    let (c, out, e) = iterdig(&argv(
+    let (out, _) = succeeds(&argv(
         "trench --length 2 --max-passes 2 --controller ct --json --mcap {}",
         &[s(&trench)],
     ));
-    assert_eq!(c, 0, "{out}{e}");
     let r: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(r.get("record").is_none(), "the JSON result carries no logs");
     let passes: Vec<usize> = r["passes"]

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{argv, exits_with, iterdig, numbers, s, tmp};
+use common::{argv, exits_with, file, iterdig, numbers, s, tmp};
 use iterdig_io::{read_dataset, read_field_log, write_dataset, write_field_log, Dataset};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -26,9 +26,15 @@ fn machine_at(dir: &Path, rate: u32, replace: Option<(&str, &str)>) -> PathBuf {
         text = text.replacen(from, to, 1);
         assert_ne!(text, before, "configs/pc05.toml has `{from}`");
     }
-    let p = dir.join(format!("pc05_{rate}hz.toml"));
-    std::fs::write(&p, text).unwrap();
-    p
+    file(dir, &format!("pc05_{rate}hz.toml"), &text)
+}
+
+/// `args` is refused with exit 2 and a message containing `expected`, and `out` was
+/// not written (the check comes before any work).
+fn refused_before_writing(args: &[&str], expected: &str, out: &Path) {
+    let e = exits_with(2, args);
+    assert!(e.contains(expected), "`{expected}` not in: {e}");
+    assert!(!out.exists(), "{} was written", out.display());
 }
 
 fn first_line(p: &Path) -> String {
@@ -125,9 +131,11 @@ fn a_recording_at_another_rate_than_the_machine_is_exit_2_and_nothing_is_written
     let log = dir.join("log.csv");
     write_field_log(&log, &iterdig_io::FieldLog { passes: vec![p] }).unwrap();
     let out = dir.join("new").join("cut_Y.csv");
-    let e = exits_with(2, &["dataset", "extract", s(&log), "--out", s(&out)]);
-    assert!(e.contains("sampled at 200 Hz"), "{e}");
-    assert!(!dir.join("new").exists());
+    refused_before_writing(
+        &["dataset", "extract", s(&log), "--out", s(&out)],
+        "sampled at 200 Hz",
+        &dir.join("new"),
+    );
 
     // A 200 Hz file without its rate line reads at 100 Hz, and the message says why.
     let text = std::fs::read_to_string(&cut).unwrap();
@@ -161,48 +169,42 @@ fn cutoffs_above_the_machines_nyquist_frequency_are_exit_2_before_any_work() {
         .unwrap()
         + 1;
     let out = dir.join("out");
-    let e = exits_with(
-        2,
+    refused_before_writing(
         &argv("field --config {} --passes 1 --out {}", &[s(&m), s(&out)]),
-    );
-    assert!(
-        e.contains(&format!(
+        &format!(
             "{}:{line}: key `feedback.velocity_filter_hz` = 30 is out of range: expected a cutoff in (0, 25) Hz, below the Nyquist frequency of the 50 Hz sample rate",
             m.display()
-        )),
-        "{e}"
+        ),
+        &out,
     );
-    assert!(!out.exists());
 
     let m = machine_at(&dir, 50, None);
-    let settings = dir.join("q.toml");
-    std::fs::write(&settings, "# Q-filter only\n[dlc]\nq_filter_hz = 30.0\n").unwrap();
-    let e = exits_with(
-        2,
+    let settings = file(
+        &dir,
+        "q.toml",
+        "# Q-filter only\n[dlc]\nq_filter_hz = 30.0\n",
+    );
+    refused_before_writing(
         &argv(
             "field --config {} --settings {} --controller dlc --passes 1 --out {}",
             &[s(&m), s(&settings), s(&out)],
         ),
-    );
-    assert!(
-        e.contains(&format!(
+        &format!(
             "{}:3: invalid setting `dlc.q_filter_hz` = 30: expected a cutoff in (0, 25) Hz",
             settings.display()
-        )),
-        "{e}"
+        ),
+        &out,
     );
-    assert!(!out.exists());
 }
 
 #[test]
 fn a_partial_settings_file_says_which_keys_keep_the_shipped_values() {
     let dir = tmp("rate", "partial");
-    let settings = dir.join("p.toml");
-    std::fs::write(
-        &settings,
+    let settings = file(
+        &dir,
+        "p.toml",
         "[ilc]\np = [1.0, 1.0, 1.0]\n[vso.boom]\nw = 0.004\n",
-    )
-    .unwrap();
+    );
     let e = exits_with(
         0,
         &argv(

@@ -7,7 +7,7 @@
 //! one and two threads, and bad grid files are exit 2 naming file, line, key and value.
 
 mod common;
-use common::{iterdig, iterdig_env, s, tmp};
+use common::{file, iterdig, iterdig_env, s, tmp};
 use serde_json::Value;
 
 /// The shipped settings with `[dlc]`'s diff_half_width and q_filter_hz replaced
@@ -62,13 +62,12 @@ fn dlc_point(label: &str) -> (u64, Option<f64>) {
 #[test]
 fn a_small_grid_chooses_the_point_a_direct_replay_ranks_best() {
     let dir = tmp("tune-grid", "small");
-    let grid = dir.join("grid.toml");
     // Four points, the shipped one (20, 0.5 Hz) among them, in no particular order.
-    std::fs::write(
-        &grid,
+    let grid = file(
+        &dir,
+        "grid.toml",
         "[dlc]\ndiff_half_width = [3, 20]\nq_filter_hz = [\"none\", 0.5]\n",
-    )
-    .unwrap();
+    );
     let args = ["tune", "--grid", s(&grid), "--json"];
     let [one, two] = ["1", "2"].map(|n| {
         let (c, out, err) = iterdig_env(&args, &[("RAYON_NUM_THREADS", n)]);

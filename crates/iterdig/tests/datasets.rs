@@ -3,7 +3,7 @@
 //! shape (M = 8, 8, 10, 12 passes of the reference length, 801 samples at 100 Hz).
 
 mod common;
-use common::{argv, iterdig, tmp_path};
+use common::{argv, exits_with, succeeds, tmp_path};
 
 /// This file's temporary folders: `iterdig-datasets-<pid>-<name>`.
 const P: &str = "datasets";
@@ -19,11 +19,10 @@ const CUTS: [(&str, usize); 4] = [("A", 8), ("B", 8), ("C", 10), ("D", 12)];
 #[test]
 fn regenerating_the_paper_cuts_gives_the_committed_bytes() {
     let out = tmp_path(P, "gen");
-    let (c, so, e) = iterdig(&argv(
+    succeeds(&argv(
         "dataset generate --preset paper --out {}",
         &[out.to_str().unwrap()],
     ));
-    assert_eq!(c, 0, "generate failed: {so}\n{e}");
     let mut names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -58,11 +57,13 @@ fn regenerating_the_paper_cuts_gives_the_committed_bytes() {
 #[test]
 fn unknown_preset_is_exit_2_and_writes_nothing() {
     let out = tmp_path(P, "bad");
-    let (c, _, e) = iterdig(&argv(
-        "dataset generate --preset nope --out {}",
-        &[out.to_str().unwrap()],
-    ));
-    assert_eq!(c, 2, "stderr: {e}");
+    let e = exits_with(
+        2,
+        &argv(
+            "dataset generate --preset nope --out {}",
+            &[out.to_str().unwrap()],
+        ),
+    );
     assert!(e.contains("nope"), "message names the preset: {e}");
     assert!(e.contains("paper"), "message names the valid preset: {e}");
     assert!(!out.exists(), "the output folder was created");

@@ -93,6 +93,21 @@ pub fn argv<'a>(template: &'a str, slots: &[&'a str]) -> Vec<&'a str> {
     args
 }
 
+/// Runs `iterdig ARGS` in the workspace root, asserts that it succeeds (exit 0) and
+/// returns (stdout, stderr).
+pub fn succeeds(args: &[&str]) -> (String, String) {
+    let (c, out, e) = iterdig(args);
+    assert_eq!(c, 0, "iterdig {args:?}: {out}{e}");
+    (out, e)
+}
+
+/// Writes `text` to `dir/name` (an input file of a test) and returns the path.
+pub fn file(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
 /// Runs `iterdig ARGS` in the workspace root, asserts that it exits with `code` and
 /// returns its standard error.
 pub fn exits_with(code: i32, args: &[&str]) -> String {
