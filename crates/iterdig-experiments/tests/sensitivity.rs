@@ -100,7 +100,7 @@ fn nonpositive_strength_is_rejected() {
 /// The table of docs/benchmark.md ("Clay strength sweep"):
 /// `cargo test -p iterdig-experiments --release --test sensitivity -- --ignored --nocapture`.
 #[test]
-#[ignore = "prints the documented sweep (about 10 s in release); not a check"]
+#[ignore = "prints the documented sweep (about 27 s of CPU in release since the converged avalanche); not a check"]
 fn print_the_documented_sweep() {
     let ctx = Context::builtin().unwrap();
     let base = load_preset("clay-bricks-roots").unwrap();
