@@ -3,8 +3,11 @@
 
 use crate::error::{CliError, Result};
 use iterdig_experiments::record::Records;
-use iterdig_experiments::setup::{load_config, load_settings, Context, ControllerSettings};
+use iterdig_experiments::setup::{
+    load_config, load_settings, load_soil, Context, ControllerSettings,
+};
 use iterdig_sim::MachineConfig;
+use iterdig_soil::SoilParams;
 use serde::Serialize;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -107,6 +110,14 @@ impl TrialArgs {
             &crate::mcap_out::planned(self.mcap.as_deref(), labels),
             &[input],
         )
+    }
+
+    /// The soil `spec` (a preset or a soil TOML file) of a trial that digs (`live`,
+    /// `trench`), once an MCAP export of the runs labelled `labels` is known to
+    /// overwrite neither the soil file nor one of the setup's files.
+    pub fn soil(&self, labels: &[&str], spec: &str) -> Result<SoilParams> {
+        self.ensure_outputs_not_inputs(labels, Path::new(spec))?;
+        Ok(load_soil(spec)?)
     }
 
     /// Whether the runs keep their records: only for `--mcap`.

@@ -4,10 +4,9 @@ use crate::error::Result;
 use crate::mcap_out::{self, McapRun};
 use crate::output::{out, outln, print_json, TrialArgs};
 use iterdig_experiments::live::{live_trials_with, LiveSpec};
-use iterdig_experiments::setup::{load_soil, parse_controllers};
+use iterdig_experiments::setup::parse_controllers;
 use iterdig_experiments::NoProgress;
 use iterdig_model::rng::derive_seed;
-use std::path::Path;
 
 /// Live-soil trials (Fig. 9): each controller digs several cuts at seeded sites.
 #[derive(clap::Args)]
@@ -49,9 +48,7 @@ pub fn run(a: Args) -> Result {
         .flat_map(|k| (1..=a.cuts).map(move |c| format!("{}-site{c}", k.name())))
         .collect();
     let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
-    a.trial
-        .ensure_outputs_not_inputs(&labels, Path::new(&a.soil))?;
-    let soil = load_soil(&a.soil)?;
+    let soil = a.trial.soil(&labels, &a.soil)?;
     let spec = LiveSpec {
         cuts: a.cuts,
         passes: a.passes,

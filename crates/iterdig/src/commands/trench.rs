@@ -3,9 +3,7 @@
 use crate::error::{CliError, Result};
 use crate::mcap_out::{self, McapRun};
 use crate::output::{one_controller, outln, print_json, TrialArgs};
-use iterdig_experiments::setup::load_soil;
 use iterdig_experiments::trench::{trench_context, trench_with, TrenchSpec};
-use std::path::Path;
 
 /// Dig a trench (default 4 m long, 0.8 m deep) as a sequence of cuts, the base
 /// stepping back between cuts; report the passes per cut and the final profile error.
@@ -56,9 +54,7 @@ pub fn run(a: Args) -> Result {
             "--depth {depth}: expected a depth in (0, 1] m (the arm's reach below the surface)"
         )));
     }
-    a.trial
-        .ensure_outputs_not_inputs(&["trench"], Path::new(&a.soil))?;
-    let soil = load_soil(&a.soil)?;
+    let soil = a.trial.soil(&["trench"], &a.soil)?;
     let spec = TrenchSpec {
         length,
         depth,
