@@ -331,28 +331,76 @@ fn on_a_and_b_the_ilc_rises_where_the_disturbance_changes_most() {
 /// 0.32 cm, and 4.7–10.7 cm elsewhere, where it falls).
 #[test]
 fn the_dlc_rises_less_where_the_ilc_rises() {
+    each_ilc_rise(|c, p| {
+        println!(
+            "{} pass {}: ILC {:+.3} cm, DLC {:+.3} cm",
+            c.name,
+            p.pass,
+            p.ilc.rise * CM,
+            p.dlc.rise * CM
+        );
+        assert!(
+            p.dlc.rise < p.ilc.rise - RISE_M,
+            "cut {} pass {}: DLC rises {} cm, ILC {} cm",
+            c.name,
+            p.pass,
+            p.dlc.rise * CM,
+            p.ilc.rise * CM
+        );
+    });
+}
+
+/// Runs `check` on every pass where the ILC rises, and asserts there are the 7 measured.
+fn each_ilc_rise(check: impl Fn(&Cut, &PassRow)) {
     let mut checked = 0;
     for c in cuts() {
         for p in c.rows.iter().filter(|p| p.ilc.rise > RISE_M) {
-            println!(
-                "{} pass {}: ILC {:+.3} cm, DLC {:+.3} cm",
-                c.name,
-                p.pass,
-                p.ilc.rise * CM,
-                p.dlc.rise * CM
-            );
-            assert!(
-                p.dlc.rise < p.ilc.rise - RISE_M,
-                "cut {} pass {}: DLC rises {} cm, ILC {} cm",
-                c.name,
-                p.pass,
-                p.dlc.rise * CM,
-                p.ilc.rise * CM
-            );
+            check(c, p);
             checked += 1;
         }
     }
     assert_eq!(checked, 7, "the ILC rises on A 4, 8, B 4, 7, 8, C 4, D 4");
+}
+
+/// README: on C and D the ILC overshoots "one pass after" the largest change of d. The
+/// largest ‖Δd‖ is pass 3 on both (0.318 / 0.312 against ≤ 0.237 on any other pass;
+/// read off the dataset, no spread), where the ILC falls (−0.94 / −1.27 cm); it rises on
+/// pass 4 (+3.85 / +4.03 cm); spread ≤ 0.01 cm over encoder streams 1–8 and h/2, h/4.
+#[test]
+fn on_c_and_d_the_ilc_rises_one_pass_after_the_largest_change() {
+    for name in ["C", "D"] {
+        let c = cut(name);
+        let at = largest_change(c);
+        let rises = ilc_rises(c);
+        assert!(
+            !rises.contains(&at),
+            "cut {name}: rises {rises:?} on pass {at}"
+        );
+        assert!(
+            rises.contains(&(at + 1)),
+            "cut {name}: rises {rises:?}, largest change on {at}"
+        );
+    }
+}
+
+/// README: the ILC overshoots "by more than the linear disturbance term of (7)
+/// predicts": on every pass where it rises, the replayed pass lies above (7)'s
+/// prediction by more than the bound (7) meets where no command is at ±1. Smallest
+/// margin B pass 4 (19.34 against 18.87 cm, 0.47 cm), largest A pass 8 (8.66 cm);
+/// spread ≤ 0.01 cm over encoder streams 1–8 and h/2, h/4 (the ignored
+/// `the_overshoot_is_the_size_7_predicts` lists every pass).
+#[test]
+fn where_the_ilc_rises_it_rises_above_what_7_predicts() {
+    each_ilc_rise(|c, p| {
+        assert!(
+            p.ilc.rms > p.ilc.predicted + SUPERPOSITION_M,
+            "cut {} pass {}: replay {} cm, (7) {} cm",
+            c.name,
+            p.pass,
+            p.ilc.rms * CM,
+            p.ilc.predicted * CM
+        );
+    });
 }
 
 /// The claim as stated: the ILC's RMS rises on the pass where the recorded disturbance

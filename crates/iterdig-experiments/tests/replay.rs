@@ -96,13 +96,17 @@ fn ct_does_not_learn() {
 }
 
 /// (b) Under the repeated disturbance DLC settles within one pass: passes M+2.. have the
-/// RMS of pass M+1 within 0.5 mm. Measured (issue 8 §5, regenerated data, retuned
-/// settings): max |RMS_k − RMS_{M+1}| over passes M+2..M+4 of 0.010–0.042 mm on the four
-/// cuts, and 0.008–0.038 mm with encoder seeds 2 and 3 or 6 RK4 substeps per period
-/// (`[sensors] seed`, `[simulation] substeps`); over 30 repeats ≤ 0.05 mm. The bound is
-/// 12× the largest of these, and 6× below what the ILC, which does not settle, moves
-/// there (2.8–7.9 mm in the same runs). (Before issue 8 §3–4 the DLC drifted by up to
-/// 6 mm within these passes and the bound was 1 cm.)
+/// RMS of pass M+1 within 0.5 mm. Measured on the data regenerated with the converged
+/// avalanche (release binary, `iterdig replay --controllers dlc,ilc --repeat 30 --config
+/// F`, F = configs/pc05.toml with `sensors.seed` = 1..=8 and `simulation.substeps` = 3,
+/// 6, 12): max |RMS_k − RMS_{M+1}| over passes M+2..M+4 is A 0.010–0.046, B 0.050–0.108,
+/// C 0.003–0.019, D 0.004–0.019 mm over all 24 runs per cut; over the 30 repeats the
+/// DLC spans ≤ 0.111 mm (B). The bound is 4.6× the largest of these. Where the ILC is
+/// still converging it moves far more there (A 28.3–28.4, B 21.5 mm in the same runs);
+/// on C and D it has converged too (0.87–0.90, 0.04–0.09 mm), so the bound does not
+/// tell the two apart there. A drift under longer repeats is `repeat_edges.rs`'s.
+/// (Before issue 8 §3–4 the DLC drifted by up to 6 mm within these passes and the bound
+/// was 1 cm.)
 #[test]
 fn dlc_settles_within_one_pass_of_a_repeated_disturbance() {
     for c in reps() {
@@ -232,11 +236,13 @@ fn table1_matches_an_independent_computation() {
 /// (d) The paper's conclusion, first half: DLC reaches the VSO minimum no later than 2
 /// passes after the VSO, on every cut. "No later than 2 passes after" accepts a negative
 /// count: a learner that gets below the VSO's minimum before the VSO reaches it satisfies
-/// the claim. Measured (issue 8 §5): −4 / −4 / −10 / −10 (A–D); with encoder seeds 2, 3
-/// or 6 RK4 substeps −4…0 (A), −6…−2 (B), −10…−5 (C), −11…−4 (D): DLC's own pass does
-/// not move (8 / 6 / 4 / 4), the VSO's minimum pass does (A 8–12, B 8–12, C 9–14, D 8–15),
-/// because it lies on a nearly flat stretch. So the claim holds only because the VSO's
-/// minimum comes late, docs/benchmark.md §4.
+/// the claim. Measured on the data regenerated with the converged avalanche
+/// (`table1_figures.rs`): −1 / −1 / −2 / −6 (A–D) shipped; over encoder streams 1–8
+/// −4…−1 (A), −5…−1 (B), −6…−1 (C), −10…−1 (D): DLC's own pass does not move (7 / 7 /
+/// 6 / 6 on every stream and at h/2, h/4), the VSO's minimum pass does (A 8–11, B 8–12,
+/// C 7–12, D 7–16), because it lies on a nearly flat stretch. So the claim holds with
+/// at least 3 passes to spare, and only because the VSO's minimum comes late,
+/// docs/benchmark.md §4. (Before the regeneration: −4 / −4 / −10 / −10.)
 #[test]
 fn dlc_reaches_the_vso_minimum_within_two_passes() {
     let rows = table1(reps()).cuts;

@@ -186,6 +186,17 @@ fn replay_end_values_and_pass_one() {
                 (cm, tol),
             );
         }
+        // "In the soft clay of C and D the baseline finishes the cut itself by pass 7–8
+        // (0.3 cm)": ct's pass 8 is 0.3144–0.3168 (C) and 0.3115–0.3137 cm (D) over
+        // encoder streams 1–8 (sd 0.0007, 0.0006 cm; the same at 6 and 12 substeps), pass
+        // 7 still 0.777–0.779 and 0.710–0.711 cm. Bound 5 sd, at least 0.005 cm.
+        if let Some(p8) = match cut {
+            "C" => Some((0.315, 0.005)),
+            "D" => Some((0.313, 0.005)),
+            _ => None,
+        } {
+            near(&format!("{cut} ct pass 8"), rms(Ct)[7], p8);
+        }
         let others = [Ct, Ilc, Dlc]
             .map(|k| rms(k)[0])
             .into_iter()

@@ -10,7 +10,9 @@ fn pt() -> impl Strategy<Value = Point2> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    // Seed fixed (docs/testing.md, "Reproducible"); the regressions file beside this test
+    // keeps the case it once found, replayed first.
+    #![proptest_config(ProptestConfig { cases: 2000, rng_seed: proptest::test_runner::RngSeed::Fixed(14), ..ProptestConfig::default() })]
     /// Random polylines (repeated points = zero-length segments included; up to 25
     /// blocks in 4 groups) and points.
     #[test]

@@ -157,9 +157,12 @@ fn default_gains_are_well_damped_and_high_gains_ring_at_the_hydraulic_mode() {
         settled > 0.0 && (settled - expected).abs() < resolution,
         "settled {settled}, d/kp {expected}, one count {resolution}"
     );
+    // Measured 0.3 % (peak 9.957 against 9.930 mrad settled): a first-order-like
+    // response; the bound 20 % is what "well damped" allows, not a spread.
     assert!(overshoot < 0.2, "overshoot {:.1} %", overshoot * 1e2);
     // Encoder quantisation (0.38 mrad) leaves a small limit cycle; it must be far below
-    // the resolution step in second difference terms.
+    // the resolution step in second difference terms (measured 1.36e-6 rad; the 8×
+    // gains give 2.79e-3).
     assert!(osc_default < 1e-4, "residual oscillation {osc_default:.3e}");
 
     // 8× every kp: kp_boom = 16, beyond the boom's stability limit.
@@ -190,6 +193,10 @@ fn default_gains_are_well_damped_and_high_gains_ring_at_the_hydraulic_mode() {
                 late > early,
                 "oscillation does not grow: {early:.2e} → {late:.2e}"
             );
+            // Measured 3.44 Hz against f_h = 3.76 Hz (−8.5 %; ringing 2046× the
+            // default's). One zero crossing more or less moves the estimate by
+            // 1/(2·span) ≈ 0.38 Hz (10 crossings over 1.31 s), 10 % of f_h: the bound is
+            // the measured offset plus 2–3 crossings. The stick's mode (9.35 Hz) is +149 %.
             assert!(
                 (f_osc / f_boom - 1.0).abs() < 0.35,
                 "oscillation at {f_osc:.2} Hz, hydraulic mode at {f_boom:.2} Hz"

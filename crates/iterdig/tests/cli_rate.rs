@@ -101,7 +101,33 @@ fn machines_at_200_and_50_hz_run_field_extract_replay_table1() {
         assert_eq!(c, 0, "{rate} Hz table1: {e}");
         let t: Value = serde_json::from_str(&out).unwrap();
         assert_eq!(t["cuts"][0]["cut"], "X");
-        assert!(t["cuts"][0]["vso"]["rms_m"].as_f64().unwrap().is_finite());
+        // Table I's VSO entry is the minimum over the passes of a separate `replay` of
+        // the VSO (both with the default 4 repeats): the same bits (JSON floats print
+        // and parse round-trip), and on that pass.
+        let (c, out, e) = iterdig(&argv(
+            "replay --config {} --data {} --controllers vso --json",
+            &[s(&m), s(&cut)],
+        ));
+        assert_eq!(c, 0, "{rate} Hz vso replay: {e}");
+        let vso =
+            numbers(&serde_json::from_str::<Value>(&out).unwrap()["controllers"]["vso"]["rms_m"]);
+        assert_eq!(vso.len(), 2 + 4);
+        let (i_min, v_min) =
+            vso.iter().enumerate().fold(
+                (0, f64::INFINITY),
+                |b, (i, v)| if *v < b.1 { (i, *v) } else { b },
+            );
+        let row = &t["cuts"][0]["vso"];
+        assert_eq!(
+            row["rms_m"].as_f64().unwrap().to_bits(),
+            v_min.to_bits(),
+            "{rate} Hz: table1 {row}, replay {vso:?}"
+        );
+        assert_eq!(
+            row["pass"].as_u64(),
+            Some(i_min as u64 + 1),
+            "{rate} Hz: {row}"
+        );
     }
 }
 
