@@ -5,7 +5,11 @@
 2. A per-tick controller written in Python (``iterdig.Controller``) against the same
    replay with the Rust ``ct``: overhead per tick (one Rust → Python call).
 3. ``run_passes`` of 64 passes against 64 ``run_pass`` calls one after another:
-   the parallel speed-up (rayon, all cores).
+   the parallel speed-up (rayon, all cores), and the process's CPU time over its wall
+   time in each (how many cores it kept busy: about 1 one by one, up to the core count
+   in parallel). On a machine that other jobs load, the wall-clock speed-up is limited
+   by the cores they leave free; the CPU/wall ratio still shows whether the passes ran
+   on several threads. The load average before the runs is printed too.
 
 Run after ``pip install ./python`` (release build):  python python/bench.py [--json]
 Every figure is the median of repeated runs.
@@ -16,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import time
 from pathlib import Path
@@ -29,12 +34,24 @@ DATA = Path(__file__).resolve().parents[1] / "data" / "paper"
 
 
 def median_time(f, repeats: int) -> float:
-    ts = []
+    return median_wall_and_cpu(f, repeats)[0]
+
+
+def _cpu_seconds() -> float:
+    """User + system CPU time of this process (all its threads), s."""
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def median_wall_and_cpu(f, repeats: int) -> tuple[float, float]:
+    """Median wall time and median CPU time (all threads) of `repeats` calls, s."""
+    walls, cpus = [], []
     for _ in range(repeats):
-        t = time.perf_counter()
+        c, t = _cpu_seconds(), time.perf_counter()
         f()
-        ts.append(time.perf_counter() - t)
-    return statistics.median(ts)
+        walls.append(time.perf_counter() - t)
+        cpus.append(_cpu_seconds() - c)
+    return statistics.median(walls), statistics.median(cpus)
 
 
 class FeedforwardOnly(iterdig.Controller):
@@ -55,6 +72,7 @@ def main() -> None:
     ap.add_argument("--json", action="store_true", help="print the figures as JSON")
     args = ap.parse_args()
 
+    load = os.getloadavg()
     ds = iterdig.Dataset.read(DATA / "cut_A.csv")
     s = iterdig.ReplaySession(ds, repeat=4)
     u = s.u0
@@ -71,11 +89,12 @@ def main() -> None:
     t_py = median_time(lambda: iterdig.replay(ds, controllers=[FeedforwardOnly(u)]), reps)
 
     jobs = [(k % s.passes, u) for k in range(64)]
-    t_seq = median_time(lambda: [s.run_pass(k, v) for k, v in jobs], max(3, args.repeats // 5))
-    t_par = median_time(lambda: s.run_passes(jobs), max(3, args.repeats // 5))
+    t_seq, c_seq = median_wall_and_cpu(lambda: [s.run_pass(k, v) for k, v in jobs], max(3, args.repeats // 5))
+    t_par, c_par = median_wall_and_cpu(lambda: s.run_passes(jobs), max(3, args.repeats // 5))
 
     out = {
         "cores": os.cpu_count(),
+        "load_average_1_5_15_min": list(load),
         "run_pass_python_ms": py_pass * 1e3,
         "run_pass_rust_ms": rust_pass * 1e3,
         "run_pass_overhead_percent": 100 * (py_pass / rust_pass - 1),
@@ -85,6 +104,8 @@ def main() -> None:
         "run_passes_64_sequential_s": t_seq,
         "run_passes_64_parallel_s": t_par,
         "run_passes_64_speedup": t_seq / t_par,
+        "run_passes_64_sequential_cpu_per_wall": c_seq / t_seq,
+        "run_passes_64_parallel_cpu_per_wall": c_par / t_par,
     }
     if args.json:
         print(json.dumps(out, indent=2))
@@ -94,7 +115,10 @@ def main() -> None:
         print(f"replay of cut A ({s.passes} passes, {ticks} ticks): Rust ct {t_ct:.3f} s, "
               f"Python per-tick controller {t_py:.3f} s -> {out['python_tick_overhead_us']:.2f} µs per tick")
         print(f"64 passes: one by one {t_seq:.3f} s, run_passes {t_par:.3f} s "
-              f"-> speed-up {out['run_passes_64_speedup']:.2f} on {out['cores']} cores")
+              f"-> speed-up {out['run_passes_64_speedup']:.2f} on {out['cores']} cores "
+              f"(CPU/wall {out['run_passes_64_sequential_cpu_per_wall']:.2f} one by one, "
+              f"{out['run_passes_64_parallel_cpu_per_wall']:.2f} in parallel; "
+              f"load average {load[0]:.1f} before the runs)")
 
 
 if __name__ == "__main__":

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -16,7 +18,13 @@ CUT_A = DATA / "cut_A.csv"
 
 
 def test_check_env_passes():
-    check_env(iterdig.gym.PassLearningEnv(CUT_A), skip_render_check=True)
+    # check_env raises on a broken API but reports much of what it finds (a space's
+    # dtype or bounds, an observation outside its space, a reset that ignores its seed,
+    # step and reset not deterministic under the same seed) only as warnings: made
+    # errors here, so that "passes" means no finding at all.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(iterdig.gym.PassLearningEnv(CUT_A), skip_render_check=True)
 
 
 def test_registered_and_made_by_id():
