@@ -43,3 +43,28 @@ def shipped_settings_without_q_filters(tmp_path_factory) -> Path:
     p = tmp_path_factory.mktemp("settings") / "controllers_no_q.toml"
     p.write_text("\n".join(kept) + "\n")
     return p
+
+
+def gil_pauses(work) -> tuple[float, float]:
+    """Runs `work()` on a thread while this one keeps running Python: returns the
+    longest pause this thread saw and the length of the call, s. A call that releases
+    the GIL leaves pauses far shorter than itself; one that holds it, a pause as long."""
+    import threading
+    import time
+
+    span = {}
+
+    def run():
+        span["t0"] = time.perf_counter()
+        work()
+        span["t1"] = time.perf_counter()
+
+    t = threading.Thread(target=run)
+    last, gaps = time.perf_counter(), []
+    t.start()
+    while t.is_alive():
+        now = time.perf_counter()
+        gaps.append(now - last)
+        last = now
+    t.join()
+    return max(gaps), span["t1"] - span["t0"]

@@ -6,13 +6,11 @@ from __future__ import annotations
 
 import ast
 import inspect
-import threading
-import time
 from pathlib import Path
 
 import iterdig
 from iterdig import _iterdig
-from conftest import DATA
+from conftest import DATA, gil_pauses
 
 STUB = Path(iterdig.__file__).with_name("_iterdig.pyi")
 
@@ -77,24 +75,9 @@ def test_replay_releases_the_gil():
     # While a thread is inside replay (Rust controllers), the main thread keeps running
     # Python: the longest pause it sees is far shorter than the call (with the GIL held
     # it would be the whole call), as test_session.py checks for run_passes.
-    span = {}
-
-    def work():
-        span["t0"] = time.perf_counter()
-        iterdig.replay(DATA / "cut_A.csv", controllers=["ct", "dlc"])
-        span["t1"] = time.perf_counter()
-
-    t = threading.Thread(target=work)
-    last, gaps = time.perf_counter(), []
-    t.start()
-    while t.is_alive():
-        now = time.perf_counter()
-        gaps.append(now - last)
-        last = now
-    t.join()
-    call = span["t1"] - span["t0"]
+    pause, call = gil_pauses(lambda: iterdig.replay(DATA / "cut_A.csv", controllers=["ct", "dlc"]))
     assert call > 0.05, "the call is too short to tell"
-    assert max(gaps) < 0.5 * call, (max(gaps), call)
+    assert pause < 0.5 * call, (pause, call)
 
 
 # Where docs/python.md documents each class: the `### ` section whose heading names it

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import iterdig
-from conftest import CUTS, DATA, cli_json
+from conftest import CUTS, DATA, cli_json, gil_pauses
 
 # The [ilc] and [dlc] tables of configs/controllers.toml (the laws' parameters), read
 # from the shipped settings so that a retuning (iterdig tune) does not desynchronise them.
@@ -135,26 +135,8 @@ def test_noise_seed_changes_the_encoders_only(machine):
 def test_run_passes_releases_the_gil(machine):
     # While a thread is inside run_passes, the main thread keeps running Python: the
     # longest pause it sees is far shorter than the call (held GIL: the whole call).
-    import threading
-    import time
-
     s = iterdig.ReplaySession(iterdig.Dataset.read(DATA / "cut_A.csv"), machine=machine)
     jobs = [(k % s.passes, s.u0) for k in range(32)]
-    span = {}
-
-    def work():
-        span["t0"] = time.perf_counter()
-        s.run_passes(jobs)
-        span["t1"] = time.perf_counter()
-
-    t = threading.Thread(target=work)
-    last, gaps = time.perf_counter(), []
-    t.start()
-    while t.is_alive():
-        now = time.perf_counter()
-        gaps.append(now - last)
-        last = now
-    t.join()
-    call = span["t1"] - span["t0"]
+    pause, call = gil_pauses(lambda: s.run_passes(jobs))
     assert call > 0.05, "the call is too short to tell"
-    assert max(gaps) < 0.5 * call, (max(gaps), call)
+    assert pause < 0.5 * call, (pause, call)
