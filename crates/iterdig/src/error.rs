@@ -86,15 +86,19 @@ impl From<iterdig_report::ReportError> for CliError {
     }
 }
 
+/// A result that could not be serialised (a bug): worded once, by the report crate
+/// ([`iterdig_report::ReportError::Serialize`]), so the CLI's own JSON and TOML
+/// outputs and a reproduction's name such a failure alike.
 impl From<serde_json::Error> for CliError {
     fn from(e: serde_json::Error) -> Self {
-        CliError::Bug(format!("JSON serialisation: {e}"))
+        iterdig_report::ReportError::from(e).into()
     }
 }
 
+/// As for JSON: worded by [`iterdig_report::ReportError::Serialize`].
 impl From<toml::ser::Error> for CliError {
     fn from(e: toml::ser::Error) -> Self {
-        CliError::Bug(format!("TOML serialisation: {e}"))
+        iterdig_report::ReportError::from(e).into()
     }
 }
 
