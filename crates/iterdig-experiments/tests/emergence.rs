@@ -16,8 +16,27 @@
 
 mod common;
 use common::paper_cuts;
+use iterdig_io::Dataset;
 
 const JOINTS: [&str; 3] = ["boom", "stick", "bucket"];
+
+/// Runs `check` on every shipped cut and joint (the cut, the joint's index and name)
+/// and asserts that none fails: `check` returns what failed, listed after `what` as
+/// "cut <name> <joint>: <what failed>".
+fn on_every_cut_and_joint(
+    what: &str,
+    mut check: impl FnMut(&Dataset, usize, &str) -> Option<String>,
+) {
+    let mut failures = Vec::new();
+    for ds in paper_cuts() {
+        for (j, name) in JOINTS.iter().enumerate() {
+            if let Some(f) = check(&ds, j, name) {
+                failures.push(format!("cut {} {name}: {f}", ds.name));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{what}: {failures:?}");
+}
 
 fn norm(a: &[[f64; 3]], b: Option<&[[f64; 3]]>, j: usize) -> f64 {
     let s: f64 = a
@@ -43,53 +62,41 @@ fn norm(a: &[[f64; 3]], b: Option<&[[f64; 3]]>, j: usize) -> f64 {
 /// forgetful soil does not (its passes repeat, 100 %): that is the next test's job.
 #[test]
 fn consecutive_passes_keep_the_sign() {
-    let mut failures = Vec::new();
-    for ds in paper_cuts() {
+    on_every_cut_and_joint("sign not kept pass to pass", |ds, j, name| {
         let m = ds.passes.len();
-        for (j, name) in JOINTS.iter().enumerate() {
-            let dmax = ds
-                .passes
+        let dmax = ds
+            .passes
+            .iter()
+            .flatten()
+            .map(|v| v[j].abs())
+            .fold(0.0, f64::max);
+        assert!(dmax > 0.0, "cut {} {name}: no disturbance at all", ds.name);
+        let mut agree_per_pass = Vec::new();
+        for k in 1..m {
+            let (cur, prev) = (&ds.passes[k], &ds.passes[k - 1]);
+            let sig: Vec<usize> = (0..cur.len())
+                .filter(|&i| cur[i][j].abs() > 0.1 * dmax)
+                .collect();
+            if sig.is_empty() {
+                continue;
+            }
+            let agree = sig
                 .iter()
-                .flatten()
-                .map(|v| v[j].abs())
-                .fold(0.0, f64::max);
-            assert!(dmax > 0.0, "cut {} {name}: no disturbance at all", ds.name);
-            let mut agree_per_pass = Vec::new();
-            for k in 1..m {
-                let (cur, prev) = (&ds.passes[k], &ds.passes[k - 1]);
-                let sig: Vec<usize> = (0..cur.len())
-                    .filter(|&i| cur[i][j].abs() > 0.1 * dmax)
-                    .collect();
-                if sig.is_empty() {
-                    continue;
-                }
-                let agree = sig
-                    .iter()
-                    .filter(|&&i| cur[i][j].signum() == prev[i][j].signum())
-                    .count();
-                agree_per_pass.push(agree as f64 / sig.len() as f64);
-            }
-            let good = agree_per_pass.iter().filter(|&&a| a > 0.7).count();
-            let frac = good as f64 / agree_per_pass.len().max(1) as f64;
-            println!(
-                "cut {} {name:>6}: sign agreement with the previous pass per pass (%) {:?} → {good}/{} passes > 70 %",
-                ds.name,
-                agree_per_pass.iter().map(|a| (a * 100.0).round() as i64).collect::<Vec<_>>(),
-                agree_per_pass.len()
-            );
-            if agree_per_pass.is_empty() || frac < 0.8 {
-                failures.push(format!(
-                    "cut {} {name}: {good}/{}",
-                    ds.name,
-                    agree_per_pass.len()
-                ));
-            }
+                .filter(|&&i| cur[i][j].signum() == prev[i][j].signum())
+                .count();
+            agree_per_pass.push(agree as f64 / sig.len() as f64);
         }
-    }
-    assert!(
-        failures.is_empty(),
-        "sign not kept pass to pass: {failures:?}"
-    );
+        let good = agree_per_pass.iter().filter(|&&a| a > 0.7).count();
+        let frac = good as f64 / agree_per_pass.len().max(1) as f64;
+        println!(
+            "cut {} {name:>6}: sign agreement with the previous pass per pass (%) {:?} → {good}/{} passes > 70 %",
+            ds.name,
+            agree_per_pass.iter().map(|a| (a * 100.0).round() as i64).collect::<Vec<_>>(),
+            agree_per_pass.len()
+        );
+        (agree_per_pass.is_empty() || frac < 0.8)
+            .then(|| format!("{good}/{}", agree_per_pass.len()))
+    });
 }
 
 /// Non-repetitive magnitudes: RMS over the passes of ‖d_k − d_{k−1}‖ is > 5 % of the
@@ -102,40 +109,28 @@ fn consecutive_passes_keep_the_sign() {
 /// differs) changes by 0.1–3.0 % and fails.
 #[test]
 fn magnitudes_change_from_pass_to_pass() {
-    let mut failures = Vec::new();
-    for ds in paper_cuts() {
+    on_every_cut_and_joint("disturbances nearly repeat", |ds, j, name| {
         let m = ds.passes.len();
-        for (j, name) in JOINTS.iter().enumerate() {
-            let signal = (ds
-                .passes
-                .iter()
-                .map(|p| norm(p, None, j).powi(2))
-                .sum::<f64>()
-                / m as f64)
-                .sqrt();
-            let change = ((1..m)
-                .map(|k| norm(&ds.passes[k], Some(&ds.passes[k - 1]), j).powi(2))
-                .sum::<f64>()
-                / (m - 1) as f64)
-                .sqrt();
-            println!(
-                "cut {} {name:>6}: signal RMS {signal:.4}, pass-to-pass change RMS {change:.4} ({:.0} %)",
-                ds.name,
-                100.0 * change / signal
-            );
-            if change <= 0.05 * signal || change.is_nan() {
-                failures.push(format!(
-                    "cut {} {name}: {:.1} %",
-                    ds.name,
-                    100.0 * change / signal
-                ));
-            }
-        }
-    }
-    assert!(
-        failures.is_empty(),
-        "disturbances nearly repeat: {failures:?}"
-    );
+        let signal = (ds
+            .passes
+            .iter()
+            .map(|p| norm(p, None, j).powi(2))
+            .sum::<f64>()
+            / m as f64)
+            .sqrt();
+        let change = ((1..m)
+            .map(|k| norm(&ds.passes[k], Some(&ds.passes[k - 1]), j).powi(2))
+            .sum::<f64>()
+            / (m - 1) as f64)
+            .sqrt();
+        println!(
+            "cut {} {name:>6}: signal RMS {signal:.4}, pass-to-pass change RMS {change:.4} ({:.0} %)",
+            ds.name,
+            100.0 * change / signal
+        );
+        (change <= 0.05 * signal || change.is_nan())
+            .then(|| format!("{:.1} %", 100.0 * change / signal))
+    });
 }
 
 /// The first pass (undisturbed soil) differs most from the last: ‖d_1 − d_M‖ is the

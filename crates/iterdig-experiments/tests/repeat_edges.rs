@@ -69,45 +69,51 @@ fn repeats(ctx: &Context, kind: ControllerKind, cut: &Path) -> (f64, f64, f64) {
     (rep[0], rep[REPEAT - 1], best)
 }
 
-#[test]
-fn dlc_repeated_passes_stay_flat_on_every_shipped_cut() {
+/// Replays every shipped cut with `kind` and asserts that `check` (the cut and its
+/// first, last and best repeated RMS in m) passes on each: it returns what failed,
+/// listed after `what` as "<cut>: <what failed>".
+fn on_every_shipped_cut(
+    kind: ControllerKind,
+    what: &str,
+    check: impl Fn(&Path, (f64, f64, f64)) -> Option<String>,
+) {
     let ctx = Context::builtin().unwrap();
     let mut bad = Vec::new();
     for cut in shipped_cuts() {
-        let (first, last, _) = repeats(&ctx, ControllerKind::Dlc, &cut);
-        if (last - first).abs() >= TOLERANCE_M {
-            bad.push(format!(
-                "{}: {:.2} → {:.2} cm",
-                cut.display(),
-                first * 100.0,
-                last * 100.0
-            ));
+        if let Some(f) = check(&cut, repeats(&ctx, kind, &cut)) {
+            bad.push(format!("{}: {f}", cut.display()));
         }
     }
-    assert!(bad.is_empty(), "DLC drifts under repeats: {bad:?}");
+    assert!(bad.is_empty(), "{what}: {bad:?}");
+}
+
+#[test]
+fn dlc_repeated_passes_stay_flat_on_every_shipped_cut() {
+    on_every_shipped_cut(
+        ControllerKind::Dlc,
+        "DLC drifts under repeats",
+        |_, (first, last, _)| {
+            ((last - first).abs() >= TOLERANCE_M)
+                .then(|| format!("{:.2} → {:.2} cm", first * 100.0, last * 100.0))
+        },
+    );
 }
 
 #[test]
 fn ilc_repeated_passes_do_not_drift_on_every_shipped_cut() {
-    let ctx = Context::builtin().unwrap();
-    let mut bad = Vec::new();
-    for cut in shipped_cuts() {
-        let (first, last, best) = repeats(&ctx, ControllerKind::Ilc, &cut);
-        println!(
-            "ilc {}: first {:.2}, last {:.2}, best {:.2} cm",
-            cut.display(),
-            first * 100.0,
-            last * 100.0,
-            best * 100.0
-        );
-        if last - best >= TOLERANCE_M {
-            bad.push(format!(
-                "{}: best {:.2}, last {:.2} cm",
+    on_every_shipped_cut(
+        ControllerKind::Ilc,
+        "ILC drifts away under repeats",
+        |cut, (first, last, best)| {
+            println!(
+                "ilc {}: first {:.2}, last {:.2}, best {:.2} cm",
                 cut.display(),
-                best * 100.0,
-                last * 100.0
-            ));
-        }
-    }
-    assert!(bad.is_empty(), "ILC drifts away under repeats: {bad:?}");
+                first * 100.0,
+                last * 100.0,
+                best * 100.0
+            );
+            (last - best >= TOLERANCE_M)
+                .then(|| format!("best {:.2}, last {:.2} cm", best * 100.0, last * 100.0))
+        },
+    );
 }
