@@ -25,18 +25,24 @@ fn assert_invalid(err: &IoError, path: &Path, needle: &str) {
     assert!(shown.contains(needle), "`{shown}` lacks `{needle}`");
 }
 
+/// Both readers of a pass file refuse `path` before parsing it: the dataset reader with
+/// a message containing `dataset_needle`, the field-log reader with `log_needle`.
+fn assert_both_readers_refuse(path: &Path, dataset_needle: &str, log_needle: &str) {
+    assert_invalid(&read_dataset(path).unwrap_err(), path, dataset_needle);
+    assert_invalid(&read_field_log(path).unwrap_err(), path, log_needle);
+}
+
 #[test]
 fn dev_zero_is_refused_without_reading() {
     let p = Path::new("/dev/zero");
     if !p.exists() {
         return;
     }
-    assert_invalid(
-        &read_dataset(p).unwrap_err(),
+    assert_both_readers_refuse(
         p,
         "a character device, not a regular file",
+        "not a regular file",
     );
-    assert_invalid(&read_field_log(p).unwrap_err(), p, "not a regular file");
     assert_invalid(&read_terrain(p).unwrap_err(), p, "not a regular file");
     // Through a symlink too (the check follows links).
     let dir = scratch("h-zero");
@@ -62,20 +68,14 @@ fn fifo_is_refused_without_blocking() {
         return; // no mkfifo on this platform
     }
     // Opening a FIFO without a writer would block forever: the check comes first.
-    assert_invalid(&read_dataset(&p).unwrap_err(), &p, "a FIFO (named pipe)");
-    assert_invalid(&read_field_log(&p).unwrap_err(), &p, "FIFO");
+    assert_both_readers_refuse(&p, "a FIFO (named pipe)", "FIFO");
     assert_invalid(&read_dataset_dir(&dir).unwrap_err(), &p, "FIFO");
 }
 
 #[test]
 fn folder_as_input_is_refused() {
     let dir = scratch("h-dir");
-    assert_invalid(
-        &read_dataset(&dir).unwrap_err(),
-        &dir,
-        "a folder, not a regular file",
-    );
-    assert_invalid(&read_field_log(&dir).unwrap_err(), &dir, "a folder");
+    assert_both_readers_refuse(&dir, "a folder, not a regular file", "a folder");
 }
 
 #[test]
@@ -86,39 +86,29 @@ fn files_over_the_size_limit_are_refused_before_reading() {
     let f = std::fs::OpenOptions::new().write(true).open(&p).unwrap();
     f.set_len(MAX_INPUT_BYTES + 1).unwrap();
     drop(f);
-    assert_invalid(
-        &read_dataset(&p).unwrap_err(),
-        &p,
-        "more than the readers' limit",
-    );
-    assert_invalid(&read_field_log(&p).unwrap_err(), &p, "2 GiB");
+    assert_both_readers_refuse(&p, "more than the readers' limit", "2 GiB");
 }
 
 /// Python's csv writer ends lines with `\r\n`: errors must still name the file line.
 #[test]
 fn line_numbers_are_right_with_crlf_blank_lines_and_quoted_breaks() {
     let dir = scratch("h-crlf");
-    let lf = file(
-        &dir,
-        "lf.csv",
-        &format!("{H}\n1,0,0,0,0\n1,0.01,0,0,0\n1,0.02,0,0,0\n1,0.03,x,0,0\n"),
-    );
-    let crlf = file(
-        &dir,
-        "crlf.csv",
-        &format!("{H}\r\n1,0,0,0,0\r\n1,0.01,0,0,0\r\n1,0.02,0,0,0\r\n1,0.03,x,0,0\r\n"),
-    );
-    let blank = file(
-        &dir,
-        "blank.csv",
-        &format!("{H}\r\n\r\n1,0,0,0,0\r\n\r\n1,0.01,x,0,0\r\n"),
-    );
-    let blank_lf = file(
-        &dir,
-        "blank_lf.csv",
-        &format!("{H}\n\n1,0,0,0,0\n\n\n1,0.01,x,0,0\n"),
-    );
-    for (p, line) in [(&lf, 5), (&crlf, 5), (&blank, 5), (&blank_lf, 6)] {
+    // (file name, text after the header, line of the bad value)
+    for (name, rows, line) in [
+        (
+            "lf.csv",
+            "\n1,0,0,0,0\n1,0.01,0,0,0\n1,0.02,0,0,0\n1,0.03,x,0,0\n",
+            5,
+        ),
+        (
+            "crlf.csv",
+            "\r\n1,0,0,0,0\r\n1,0.01,0,0,0\r\n1,0.02,0,0,0\r\n1,0.03,x,0,0\r\n",
+            5,
+        ),
+        ("blank.csv", "\r\n\r\n1,0,0,0,0\r\n\r\n1,0.01,x,0,0\r\n", 5),
+        ("blank_lf.csv", "\n\n1,0,0,0,0\n\n\n1,0.01,x,0,0\n", 6),
+    ] {
+        let p = &file(&dir, name, &format!("{H}{rows}"));
         let err = read_dataset(p).unwrap_err();
         assert_eq!(err.line(), Some(line), "{}: {err}", p.display());
         assert!(
