@@ -18,6 +18,14 @@ fn p_only() -> FeedbackSettings {
     }
 }
 
+/// A rest-to-rest reference of `n` samples and the unit load that sets in after the
+/// same 6 samples of rest: the fixture of the convergence tests.
+fn loaded_reference(n: usize) -> (JointTrajectory, Vec<Joint3>) {
+    let r = reference(n, 6);
+    let d = disturbance(r.len(), 6, 1.0);
+    (r, d)
+}
+
 #[test]
 fn ct_without_disturbance_tracks_exactly_and_never_learns() {
     let r = reference(300, 6);
@@ -57,8 +65,7 @@ fn central_difference_dlc(r: &JointTrajectory) -> DlcController {
 
 #[test]
 fn dlc_with_exact_inverse_converges_in_one_pass() {
-    let r = reference(300, 6);
-    let d = disturbance(r.len(), 6, 1.0);
+    let (r, d) = loaded_reference(300);
     let mut c = central_difference_dlc(&r);
     let e1 = run_pass(&mut c, MODEL, &r, &d, 1);
     assert!(
@@ -101,8 +108,7 @@ fn dlc_error_follows_the_disturbance_change_eq_10() {
 
 #[test]
 fn dlc_with_default_smoothing_converges_approximately() {
-    let r = reference(400, 6);
-    let d = disturbance(r.len(), 6, 1.0);
+    let (r, d) = loaded_reference(400);
     let mut c = default_dlc(&r);
     let e1 = run_pass(&mut c, MODEL, &r, &d, 1);
     let e2 = run_pass(&mut c, MODEL, &r, &d, 2);
@@ -113,8 +119,7 @@ fn dlc_with_default_smoothing_converges_approximately() {
 
 #[test]
 fn ilc_converges_under_a_repeated_disturbance() {
-    let r = reference(300, 6);
-    let d = disturbance(r.len(), 6, 1.0);
+    let (r, d) = loaded_reference(300);
     let s = IlcSettings::default();
     let mut c = IlcController::new(&r, &MODEL, &FeedbackSettings::default(), &s).unwrap();
     let mut errs = Vec::new();
@@ -241,6 +246,22 @@ fn record_length_and_dt_mismatch_are_errors() {
     assert!("pid".parse::<ControllerKind>().is_err());
 }
 
+/// `err` is the error of a record holding a non-finite value, naming
+/// (controller, pass, field, joint, sample).
+fn assert_non_finite_record(err: &ControlError, want: (&str, usize, &str, usize, usize)) {
+    match err {
+        ControlError::NonFiniteRecord {
+            controller,
+            pass,
+            field,
+            joint,
+            sample,
+            ..
+        } => assert_eq!((*controller, *pass, *field, *joint, *sample), want, "{err}"),
+        e => panic!("{e}"),
+    }
+}
+
 #[test]
 fn non_finite_learning_is_an_error_naming_controller_pass_joint_sample() {
     let r = reference(100, 6);
@@ -253,20 +274,7 @@ fn non_finite_learning_is_an_error_naming_controller_pass_joint_sample() {
     };
     let mut c = IlcController::new(&r, &MODEL, &FeedbackSettings::default(), &s).unwrap();
     let err = learn(&mut c, 2, r.dt, &q, &u).unwrap_err();
-    assert!(
-        matches!(
-            err,
-            ControlError::NonFiniteRecord {
-                controller: "ilc",
-                pass: 2,
-                field: "q_meas",
-                joint: 1,
-                sample: 40,
-                ..
-            }
-        ),
-        "{err}"
-    );
+    assert_non_finite_record(&err, ("ilc", 2, "q_meas", 1, 40));
     // finite record, overflowing derivative: the learned command is non-finite
     let mut q = r.q.clone();
     q[40][1] = 1e308;
@@ -307,20 +315,7 @@ fn non_finite_learning_is_an_error_naming_controller_pass_joint_sample() {
     let mut us = u.clone();
     us[7][2] = f64::INFINITY;
     let err = learn(&mut d, 5, r.dt, &r.q, &us).unwrap_err();
-    assert!(
-        matches!(
-            err,
-            ControlError::NonFiniteRecord {
-                controller: "dlc",
-                pass: 5,
-                field: "u_sent",
-                joint: 2,
-                sample: 7,
-                ..
-            }
-        ),
-        "{err}"
-    );
+    assert_non_finite_record(&err, ("dlc", 5, "u_sent", 2, 7));
     let us = u.clone();
     let mut q = r.q.clone();
     q[7][2] = 1e308; // F·y overflows in the Savitzky–Golay sums
