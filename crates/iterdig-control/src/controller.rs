@@ -107,6 +107,27 @@ macro_rules! feedforward_plus_feedback {
 }
 pub(crate) use feedforward_plus_feedback;
 
+/// The constructor `new(r, model, feedback[, settings])` of a law that needs the model
+/// only for u_F = F·r (ct, ILC, VSO): F·r is computed here and handed to the law's own
+/// `with_feedforward`, which builds and checks all the rest. The DLC keeps its model
+/// for F·y, so it writes its `new` itself. Doc comments of `new` go first; `$settings`
+/// names the settings argument and its type.
+macro_rules! new_from_inverse_model {
+    ($(#[$doc:meta])* $($settings:ident: $ty:ty)?) => {
+        $(#[$doc])*
+        pub fn new(
+            r: &::iterdig_model::JointTrajectory,
+            model: &dyn ::iterdig_model::InverseModel,
+            feedback: &$crate::feedback::FeedbackSettings,
+            $($settings: &$ty,)?
+        ) -> Result<Self, $crate::ControlError> {
+            let u_ff = ::iterdig_model::InverseModel::inverse(model, r);
+            Self::with_feedforward(r, u_ff, feedback, $($settings)?)
+        }
+    };
+}
+pub(crate) use new_from_inverse_model;
+
 /// State common to every law: reference r, u_F = F·r, feedback C.
 #[derive(Clone, Debug)]
 pub(crate) struct Core {

@@ -1,9 +1,11 @@
 //! `ct`: computed feedforward plus bounded feedback, u = F·r + C(e). No learning.
 
-use crate::controller::{feedforward_plus_feedback, Controller, Core, PassRecord};
+use crate::controller::{
+    feedforward_plus_feedback, new_from_inverse_model, Controller, Core, PassRecord,
+};
 use crate::feedback::FeedbackSettings;
 use crate::ControlError;
-use iterdig_model::{InverseModel, Joint3, JointTrajectory};
+use iterdig_model::{Joint3, JointTrajectory};
 
 /// Computed-torque-style controller: u = clamp(F·r + C(e)). The benchmark of Fig. 1.
 #[derive(Clone, Debug)]
@@ -15,14 +17,9 @@ impl CtController {
     /// Name returned by [`Controller::name`].
     pub const NAME: &'static str = "ct";
 
-    /// Build from the reference and the inverse model (u_F = F·r computed here).
-    pub fn new(
-        r: &JointTrajectory,
-        model: &dyn InverseModel,
-        feedback: &FeedbackSettings,
-    ) -> Result<Self, ControlError> {
-        Self::with_feedforward(r, model.inverse(r), feedback)
-    }
+    new_from_inverse_model!(
+        /// Build from the reference and the inverse model (u_F = F·r computed here).
+    );
 
     /// Build from the reference and a precomputed u_F = F·r.
     pub fn with_feedforward(

@@ -7,13 +7,15 @@
 //! 1/2 at the cutoff) applied to the learned part only (F·r is never filtered).
 //! Pass 1 uses u_1 = F·r. The command is u = clamp(u_k + C(e)).
 
-use crate::controller::{check_finite, feedforward_plus_feedback, Controller, Core, PassRecord};
+use crate::controller::{
+    check_finite, feedforward_plus_feedback, new_from_inverse_model, Controller, Core, PassRecord,
+};
 use crate::feedback::{check_below_nyquist, check_nonneg, FeedbackSettings};
 use crate::ControlError;
 use iterdig_model::signal::{
     central_difference, filtfilt_lowpass_padded, moving_average_centered, Padding,
 };
-use iterdig_model::{InverseModel, Joint3, JointTrajectory};
+use iterdig_model::{Joint3, JointTrajectory};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -141,15 +143,10 @@ impl IlcController {
     /// Name returned by [`Controller::name`].
     pub const NAME: &'static str = "ilc";
 
-    /// Build from the reference and the inverse model; u_1 = F·r.
-    pub fn new(
-        r: &JointTrajectory,
-        model: &dyn InverseModel,
-        feedback: &FeedbackSettings,
-        settings: &IlcSettings,
-    ) -> Result<Self, ControlError> {
-        Self::with_feedforward(r, model.inverse(r), feedback, settings)
-    }
+    new_from_inverse_model!(
+        /// Build from the reference and the inverse model; u_1 = F·r.
+        settings: IlcSettings
+    );
 
     /// Build from a precomputed u_F = F·r.
     pub fn with_feedforward(

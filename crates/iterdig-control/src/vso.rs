@@ -25,10 +25,10 @@
 //! the number of sub-steps is chosen at construction from the linearised eigenvalues so
 //! that h·|λ|max ≤ 0.25, which keeps the stiff tanh term accurate.
 
-use crate::controller::{Controller, Core, PassRecord};
+use crate::controller::{new_from_inverse_model, Controller, Core, PassRecord};
 use crate::feedback::{check_pos, clamp_command, FeedbackSettings};
 use crate::ControlError;
-use iterdig_model::{InverseModel, Joint3, JointTrajectory, JOINT_NAMES};
+use iterdig_model::{Joint3, JointTrajectory, JOINT_NAMES};
 use nalgebra::Matrix3;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
@@ -365,15 +365,10 @@ impl VsoController {
     /// Name returned by [`Controller::name`].
     pub const NAME: &'static str = "vso";
 
-    /// Build from the reference and the inverse model (u_F = F·r computed here).
-    pub fn new(
-        r: &JointTrajectory,
-        model: &dyn InverseModel,
-        feedback: &FeedbackSettings,
-        settings: &VsoSettings,
-    ) -> Result<Self, ControlError> {
-        Self::with_feedforward(r, model.inverse(r), feedback, settings)
-    }
+    new_from_inverse_model!(
+        /// Build from the reference and the inverse model (u_F = F·r computed here).
+        settings: VsoSettings
+    );
 
     /// Build from a precomputed u_F = F·r. Validates the settings (L2 < 0, Hurwitz).
     pub fn with_feedforward(
