@@ -202,26 +202,20 @@ impl Default for McapMap {
 }
 
 /// A whole map file.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct ImportMap {
     /// Output rate, Hz; default the machine file's `path.sample_rate_hz`.
-    #[serde(default)]
     pub rate_hz: Option<f64>,
     /// CSV time column.
-    #[serde(default)]
     pub time: Option<TimeColumn>,
     /// CSV pass-marker column.
-    #[serde(default)]
     pub pass: Option<PassColumn>,
     /// Start-pose detection thresholds.
-    #[serde(default)]
     pub detect: Option<Detect>,
     /// Per-joint channels (CSV columns; for MCAP only their conversions).
-    #[serde(default)]
     pub joints: Option<Joints>,
     /// MCAP topics.
-    #[serde(default)]
     pub mcap: Option<McapMap>,
 }
 
