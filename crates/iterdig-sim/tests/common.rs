@@ -54,15 +54,18 @@ pub fn hold_reference(
     }
 }
 
-/// Root mean square and maximum of the distances between two tip sequences, m.
+/// Root mean square and maximum of the distances between two tip sequences, m. The
+/// RMS sums the squared distances as they are (not squares of rounded distances): the
+/// time-aligned metric of Fig. 8 (`iterdig_experiments::metrics::rms_tip_error`), to
+/// the bit; the maximum is the largest `norm()` (which is √`norm_squared()`).
 pub fn tip_error(a: &[nalgebra::Vector2<f64>], b: &[nalgebra::Vector2<f64>]) -> (f64, f64) {
     assert_eq!(a.len(), b.len());
     let mut se = 0.0;
     let mut mx: f64 = 0.0;
     for (x, y) in a.iter().zip(b) {
-        let d = (x - y).norm();
-        se += d * d;
-        mx = mx.max(d);
+        let d2 = (x - y).norm_squared();
+        se += d2;
+        mx = mx.max(d2.sqrt());
     }
     ((se / a.len() as f64).sqrt(), mx)
 }

@@ -13,6 +13,9 @@
 //! 0.7–0.9× the 70 bar supply; no compaction): each lands outside a bound below, except
 //! where a comment says otherwise.
 
+mod common;
+
+use common::tip_error;
 use iterdig_control::{Controller, CtController};
 use iterdig_model::path::cut_reference;
 use iterdig_sim::{MachineConfig, Simulator};
@@ -53,10 +56,8 @@ fn run(passes: usize, substeps: usize, soil_seed: u64) -> Run {
     .unwrap();
     let mut c = CtController::new(&r.joints, &m, &cfg.feedback).unwrap();
     let sim = Simulator {
-        machine: &m,
-        reference: &r,
         substeps,
-        sensors: cfg.sensors.clone(),
+        ..Simulator::of_config(&m, &r, &cfg)
     };
     let mut out = Run {
         rms: vec![],
@@ -78,13 +79,7 @@ fn run(passes: usize, substeps: usize, soil_seed: u64) -> Run {
         let m1 = s.terrain().mass_above(Z_REF) * W;
         out.mass
             .push((m0, m0 - m1, st.fill_soil_mass + st.displaced_mass));
-        let se: f64 = log
-            .tip
-            .iter()
-            .zip(&r.tip)
-            .map(|(a, b)| (a - b).norm_squared())
-            .sum();
-        out.rms.push((se / log.tip.len() as f64).sqrt());
+        out.rms.push(tip_error(&log.tip, &r.tip).0);
     }
     let prof = cfg.path.desired_profile(0.01);
     let floor: Vec<_> = prof
