@@ -116,6 +116,17 @@ fn gram_norm_inv(m: usize, k: usize) -> f64 {
     c
 }
 
+/// The factors of the three-term recurrence `P_k = a·i·P_{k−1} − b·P_{k−2}` on `−m..m`
+/// (module doc): `a = 2(2k−1)/(k(2m−k+1))`, `b = (k−1)(2m+k)/(k(2m−k+1))`, `k ≥ 1`.
+#[inline]
+fn gram_recurrence(m: usize, k: usize) -> (f64, f64) {
+    let (mm, kf) = (m as f64, k as f64);
+    let den = kf * (2.0 * mm - kf + 1.0);
+    let a = 2.0 * (2.0 * kf - 1.0) / den;
+    let b = (kf - 1.0) * (2.0 * mm + kf) / den;
+    (a, b)
+}
+
 /// Gram polynomials `P_0..P_n` on `−m..m` and their first two derivatives at `t`:
 /// `out[k] = [P_k(t), P_k'(t), P_k''(t)]`.
 fn gram_at(t: f64, m: usize, n: usize, out: &mut [[f64; 3]; SAVGOL_MAX_ORDER + 1]) {
@@ -123,12 +134,8 @@ fn gram_at(t: f64, m: usize, n: usize, out: &mut [[f64; 3]; SAVGOL_MAX_ORDER + 1
     if n == 0 {
         return;
     }
-    let mm = m as f64;
     for k in 1..=n {
-        let kf = k as f64;
-        let den = kf * (2.0 * mm - kf + 1.0);
-        let a = 2.0 * (2.0 * kf - 1.0) / den;
-        let b = (kf - 1.0) * (2.0 * mm + kf) / den;
+        let (a, b) = gram_recurrence(m, k);
         let p1 = out[k - 1];
         let p2 = if k >= 2 { out[k - 2] } else { [0.0; 3] };
         out[k] = [
@@ -143,14 +150,82 @@ fn gram_at(t: f64, m: usize, n: usize, out: &mut [[f64; 3]; SAVGOL_MAX_ORDER + 1
 #[inline]
 fn gram_values(i: f64, m: usize, n: usize, out: &mut [f64; SAVGOL_MAX_ORDER + 1]) {
     out[0] = 1.0;
-    let mm = m as f64;
     for k in 1..=n {
-        let kf = k as f64;
-        let den = kf * (2.0 * mm - kf + 1.0);
-        let a = 2.0 * (2.0 * kf - 1.0) / den;
-        let b = (kf - 1.0) * (2.0 * mm + kf) / den;
+        let (a, b) = gram_recurrence(m, k);
         let p2 = if k >= 2 { out[k - 2] } else { 0.0 };
         out[k] = a * i * out[k - 1] - b * p2;
+    }
+}
+
+/// What a Savitzky–Golay fit of a signal of `len` samples fixes before it sees the
+/// samples: the half width `m` and degree `n` (both shrunk for a short signal), the
+/// inverse Gram norms, and the basis at the window centre, which every interior sample
+/// uses.
+struct GramFit {
+    m: usize,
+    n: usize,
+    len: usize,
+    norm: [f64; SAVGOL_MAX_ORDER + 1],
+    centre: [[f64; 3]; SAVGOL_MAX_ORDER + 1],
+    basis: [[f64; 3]; SAVGOL_MAX_ORDER + 1],
+}
+
+impl GramFit {
+    /// For `len ≥ 1` samples.
+    fn new(len: usize, half_width: usize, order: usize) -> Self {
+        let m = half_width.min((len - 1) / 2);
+        let n = order.min(2 * m);
+        let mut norm = [0.0; SAVGOL_MAX_ORDER + 1];
+        for (k, c) in norm.iter_mut().enumerate().take(n + 1) {
+            *c = gram_norm_inv(m, k);
+        }
+        let mut centre = [[0.0; 3]; SAVGOL_MAX_ORDER + 1];
+        gram_at(0.0, m, n, &mut centre);
+        GramFit {
+            m,
+            n,
+            len,
+            norm,
+            centre,
+            basis: [[0.0; 3]; SAVGOL_MAX_ORDER + 1],
+        }
+    }
+
+    /// Samples per window, `2m + 1`.
+    fn width(&self) -> usize {
+        2 * self.m + 1
+    }
+
+    /// The window of sample `i`: its first sample and the offset t of sample i from
+    /// its centre (the first and last m samples keep a whole window at the end, t ≠ 0).
+    fn window(&self, i: usize) -> (usize, f64) {
+        let (m, w, len) = (self.m, self.width(), self.len);
+        if i < m {
+            (0, i as f64 - m as f64)
+        } else if i + m >= len {
+            (len - w, (i + w - len) as f64 - m as f64)
+        } else {
+            (i - m, 0.0)
+        }
+    }
+
+    /// Value, first and second derivative (per sample, per sample²) at offset `t` of
+    /// the fit whose Gram projections are `a` (`a_k = Σ_j P_k(j)·x_j`).
+    fn eval(&mut self, a: &[f64; SAVGOL_MAX_ORDER + 1], t: f64) -> (f64, f64, f64) {
+        let eval = if t == 0.0 {
+            &self.centre
+        } else {
+            gram_at(t, self.m, self.n, &mut self.basis);
+            &self.basis
+        };
+        let (mut v, mut d1, mut d2) = (0.0, 0.0, 0.0);
+        for k in 0..=self.n {
+            let ak = a[k] * self.norm[k];
+            v += ak * eval[k][0];
+            d1 += ak * eval[k][1];
+            d2 += ak * eval[k][2];
+        }
+        (v, d1, d2)
     }
 }
 
@@ -205,14 +280,9 @@ pub fn savgol_smooth_diff(x: &[f64], dt: f64, half_width: usize, order: usize) -
     if len == 0 {
         return out;
     }
-    let m = half_width.min((len - 1) / 2);
-    let n = order.min(2 * m);
-    let w = 2 * m + 1;
+    let mut fit = GramFit::new(len, half_width, order);
+    let (m, n, w) = (fit.m, fit.n, fit.width());
 
-    let mut norm = [0.0; SAVGOL_MAX_ORDER + 1];
-    for (k, c) in norm.iter_mut().enumerate().take(n + 1) {
-        *c = gram_norm_inv(m, k);
-    }
     // table[k·w + j] = P_k(j − m): one row of window weights per Gram polynomial.
     let mut table = vec![0.0; (n + 1) * w];
     let mut pk = [0.0; SAVGOL_MAX_ORDER + 1];
@@ -222,21 +292,11 @@ pub fn savgol_smooth_diff(x: &[f64], dt: f64, half_width: usize, order: usize) -
             table[k * w + j] = pk[k];
         }
     }
-    let mut basis = [[0.0; 3]; SAVGOL_MAX_ORDER + 1];
-    let mut centre = [[0.0; 3]; SAVGOL_MAX_ORDER + 1];
-    gram_at(0.0, m, n, &mut centre);
     let inv_dt = 1.0 / dt;
     let inv_dt2 = inv_dt * inv_dt;
 
     for i in 0..len {
-        // Window start and evaluation offset t relative to the window centre.
-        let (start, t) = if i < m {
-            (0, i as f64 - m as f64)
-        } else if i + m >= len {
-            (len - w, (i + w - len) as f64 - m as f64)
-        } else {
-            (i - m, 0.0)
-        };
+        let (start, t) = fit.window(i);
         // Gram projection coefficients a_k of the window, each summed over j in order.
         let window = &x[start..start + w];
         let mut a = [0.0; SAVGOL_MAX_ORDER + 1];
@@ -246,19 +306,7 @@ pub fn savgol_smooth_diff(x: &[f64], dt: f64, half_width: usize, order: usize) -
                 .zip(window)
                 .fold(0.0, |acc, (p, xj)| acc + p * xj);
         }
-        let eval = if t == 0.0 {
-            &centre
-        } else {
-            gram_at(t, m, n, &mut basis);
-            &basis
-        };
-        let (mut v, mut d1, mut d2) = (0.0, 0.0, 0.0);
-        for k in 0..=n {
-            let ak = a[k] * norm[k];
-            v += ak * eval[k][0];
-            d1 += ak * eval[k][1];
-            d2 += ak * eval[k][2];
-        }
+        let (v, d1, d2) = fit.eval(&a, t);
         out.value.push(v);
         out.first.push(d1 * inv_dt);
         out.second.push(d2 * inv_dt2);
@@ -611,26 +659,14 @@ mod tests {
         if len == 0 {
             return out;
         }
-        let m = half_width.min((len - 1) / 2);
-        let n = order.min(2 * m);
-        let w = 2 * m + 1;
-        let mut norm = [0.0; SAVGOL_MAX_ORDER + 1];
-        for (k, c) in norm.iter_mut().enumerate().take(n + 1) {
-            *c = gram_norm_inv(m, k);
-        }
-        let mut basis = [[0.0; 3]; SAVGOL_MAX_ORDER + 1];
-        let mut centre = [[0.0; 3]; SAVGOL_MAX_ORDER + 1];
-        gram_at(0.0, m, n, &mut centre);
+        // The window placement and the evaluation of the fit come from `GramFit`, as in
+        // the fast version: what is checked is the projection, tap by tap.
+        let mut fit = GramFit::new(len, half_width, order);
+        let (m, n, w) = (fit.m, fit.n, fit.width());
         let mut pk = [0.0; SAVGOL_MAX_ORDER + 1];
         let (inv_dt, inv_dt2) = (1.0 / dt, 1.0 / (dt * dt));
         for i in 0..len {
-            let (start, t) = if i < m {
-                (0, i as f64 - m as f64)
-            } else if i + m >= len {
-                (len - w, (i + w - len) as f64 - m as f64)
-            } else {
-                (i - m, 0.0)
-            };
+            let (start, t) = fit.window(i);
             let mut a = [0.0; SAVGOL_MAX_ORDER + 1];
             for (j, &xj) in x[start..start + w].iter().enumerate() {
                 gram_values(j as f64 - m as f64, m, n, &mut pk);
@@ -638,19 +674,7 @@ mod tests {
                     a[k] += pk[k] * xj;
                 }
             }
-            let eval = if t == 0.0 {
-                &centre
-            } else {
-                gram_at(t, m, n, &mut basis);
-                &basis
-            };
-            let (mut v, mut d1, mut d2) = (0.0, 0.0, 0.0);
-            for k in 0..=n {
-                let ak = a[k] * norm[k];
-                v += ak * eval[k][0];
-                d1 += ak * eval[k][1];
-                d2 += ak * eval[k][2];
-            }
+            let (v, d1, d2) = fit.eval(&a, t);
             out.value.push(v);
             out.first.push(d1 * inv_dt);
             out.second.push(d2 * inv_dt2);
