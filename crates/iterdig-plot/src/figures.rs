@@ -76,6 +76,18 @@ fn desired_series(desired: &[(f64, f64)]) -> Series {
         .with_label("desired")
 }
 
+/// The passes (grey → black, [`pass_series`]) with the desired path dotted on top:
+/// the series of every figure of paths or profiles.
+fn passes_and_desired(
+    paths: &[Vec<(f64, f64)>],
+    word: &str,
+    desired: &[(f64, f64)],
+) -> Vec<Series> {
+    let mut series = pass_series(paths, word);
+    series.push(desired_series(desired));
+    series
+}
+
 /// Fig. 1: bucket-tip paths of consecutive passes (grey → black), the
 /// desired path (dotted) and the terrain before/after, in the x–z plane with
 /// equal axis scales.
@@ -93,8 +105,7 @@ pub fn fig1_passes(
             .with_width(3)
             .with_label("terrain after"),
     ];
-    series.extend(pass_series(tip_paths, "pass"));
-    series.push(desired_series(desired));
+    series.extend(passes_and_desired(tip_paths, "pass", desired));
     xz_figure(
         format!("Bucket-tip paths of {} passes", tip_paths.len()),
         series,
@@ -178,20 +189,16 @@ pub fn fig7_tip_trajectories(controllers: &[ControllerPaths], desired: &[(f64, f
     let (xr, yr) = common_ranges(all);
     let panels: Vec<Panel> = controllers
         .iter()
-        .map(|(name, paths)| {
-            let mut series = pass_series(paths, "pass");
-            series.push(desired_series(desired));
-            Panel {
-                title: name.clone(),
-                x_label: "x (m)".into(),
-                y_label: "z (m)".into(),
-                series,
-                equal_aspect: true,
-                x_range: xr,
-                y_range: yr,
-                legend: LegendPos::LowerLeft,
-                ..Panel::default()
-            }
+        .map(|(name, paths)| Panel {
+            title: name.clone(),
+            x_label: "x (m)".into(),
+            y_label: "z (m)".into(),
+            series: passes_and_desired(paths, "pass", desired),
+            equal_aspect: true,
+            x_range: xr,
+            y_range: yr,
+            legend: LegendPos::LowerLeft,
+            ..Panel::default()
         })
         .collect();
     Figure::grid(
@@ -343,11 +350,9 @@ pub fn fig9c_average_error(
 /// Trench profiles after each cut (grey → black) and the desired profile
 /// (dotted), x–z with equal axis scales.
 pub fn fig_trench(profiles: &[Vec<(f64, f64)>], desired: &[(f64, f64)]) -> Figure {
-    let mut series = pass_series(profiles, "cut");
-    series.push(desired_series(desired));
     xz_figure(
         format!("Trench profile after each of {} cuts", profiles.len()),
-        series,
+        passes_and_desired(profiles, "cut", desired),
         LegendPos::LowerRight,
         (1200, 560),
     )
