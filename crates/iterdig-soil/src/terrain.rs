@@ -350,52 +350,173 @@ impl Terrain {
     /// Avalanching of loose soil: wherever a cell's surface stands higher above a
     /// neighbour than dx·tan φ_loose (angle of repose) the excess LOOSE soil slides down
     /// to the neighbour (half the excess per exchange, which puts the pair at the angle
-    /// of repose; mass conserved), over cells j0..=j1 widened as needed. Sweeps
-    /// alternate in direction (a sweep carries an avalanche all the way down one flank)
-    /// and run until no exchange moves more than 1e-9 m: the result is a surface on which
-    /// no loose soil stands steeper than φ_loose (docs/soil.md §3, "Angle of repose").
-    /// Each exchange lowers the potential energy, so the sweeps end. Undisturbed and
-    /// compacted soil (cohesive, holds a vertical cut) never slides.
-    pub(crate) fn relax_loose(&mut self, j0: usize, j1: usize) {
+    /// of repose; mass conserved), over cells j0..=j1, the window widened to every cell
+    /// that receives soil. Sweeps alternate in direction (a sweep carries an avalanche
+    /// all the way down one flank) and run until no exchange moves more than 1e-9 m: the
+    /// result is a surface on which no loose soil stands steeper than φ_loose within the
+    /// window (docs/soil.md §3, "Angle of repose"). Each exchange lowers the potential
+    /// energy, so the sweeps end. Undisturbed and compacted soil (cohesive, holds a
+    /// vertical cut) never slides.
+    ///
+    /// The exchanges are a Gauss–Seidel iteration of a diffusion: a heap W cells wide
+    /// needs of the order of W² sweeps (139 535 sweeps over 362 cells for a clay site's
+    /// worst heap). Once [`STABLE_SWEEPS`] sweeps have repeated one pattern of exchanges,
+    /// the avalanche jumps to that pattern's limit (`project_pattern`); the sweeps that
+    /// follow check it, carry on where it did not apply, and end the avalanche by the same
+    /// test. Avalanches that end sooner are exchanged cell by cell only, as before.
+    /// Returns how many chains of exchanges jumped to their limit.
+    pub(crate) fn relax_loose(&mut self, j0: usize, j1: usize) -> usize {
         let n = self.cells.len();
         if n < 2 {
-            return;
+            return 0;
         }
         let slope = self.dx * self.soil.loose.phi.tan();
-        let (mut a, mut b) = (j0.min(n - 1), j1.min(n - 1));
-        let mut forward = true;
+        let mut w = SweepWindow {
+            a: j0.min(n - 1),
+            b: j1.min(n - 1),
+            forward: true,
+        };
+        // the exchanges of the last sweep each way, and their signatures
+        let mut seen = [vec![Flow::Still; n - 1], vec![Flow::Still; n - 1]];
+        let (mut signature, mut stable, mut jumps) = ([0, 0], 0, 0);
         loop {
-            let mut moved = false;
-            let (lo, hi) = (a.saturating_sub(1), (b + 1).min(n - 1));
-            for k in lo..hi {
-                let i = if forward { k } else { lo + hi - 1 - k };
-                let (hl, hr) = (self.cells[i].h, self.cells[i + 1].h);
-                let diff = hl - hr;
-                let (src, dst) = if diff > slope {
-                    (i, i + 1)
-                } else if -diff > slope {
-                    (i + 1, i)
-                } else {
-                    continue;
-                };
-                let dz = (0.5 * (diff.abs() - slope)).min(self.cells[src].loose);
-                if dz <= 1e-9 {
-                    continue;
-                }
-                let c = &mut self.cells[src];
-                c.h -= dz;
-                c.loose -= dz;
-                Self::restate(c);
-                self.deposit_cell(dst, dz);
-                moved = true;
-                a = a.min(dst);
-                b = b.max(dst);
+            let way = usize::from(!w.forward);
+            let Some(sig) = self.exchange_sweep(&mut w, slope, &mut seen[way]) else {
+                return jumps;
+            };
+            if sig == signature[way] {
+                stable += 1;
+            } else {
+                (signature[way], stable) = (sig, 0);
             }
-            if !moved {
-                break;
+            if stable >= STABLE_SWEEPS {
+                jumps += self.project_pattern(slope, &seen);
+                stable = 0;
             }
-            forward = !forward;
         }
+    }
+
+    /// The avalanche by sweeps alone, first sweep `forward` or not: the reference the
+    /// projection step is checked against.
+    #[cfg(test)]
+    fn relax_loose_by_sweeps(&mut self, j0: usize, j1: usize, forward: bool) {
+        let n = self.cells.len();
+        let slope = self.dx * self.soil.loose.phi.tan();
+        let mut w = SweepWindow {
+            a: j0.min(n - 1),
+            b: j1.min(n - 1),
+            forward,
+        };
+        let mut seen = vec![Flow::Still; n - 1];
+        while self.exchange_sweep(&mut w, slope, &mut seen).is_some() {}
+    }
+
+    /// One sweep of half-excess exchanges over the window's pairs (widening it to every
+    /// cell that receives soil), recording in `seen` how each pair exchanged. Returns
+    /// `None` if it moved nothing (the avalanche has ended), else a signature of its
+    /// pattern (which pairs exchanged, which way, whether the giving cell ran out).
+    fn exchange_sweep(
+        &mut self,
+        w: &mut SweepWindow,
+        slope: f64,
+        seen: &mut [Flow],
+    ) -> Option<u64> {
+        let n = self.cells.len();
+        let mut signature: Option<u64> = None;
+        let (lo, hi) = (w.a.saturating_sub(1), (w.b + 1).min(n - 1));
+        // the window only widens: every pair this array marked lies in lo..hi
+        seen[lo..hi].fill(Flow::Still);
+        for k in lo..hi {
+            let i = if w.forward { k } else { lo + hi - 1 - k };
+            let diff = self.cells[i].h - self.cells[i + 1].h;
+            let (src, dst) = if diff > slope {
+                (i, i + 1)
+            } else if -diff > slope {
+                (i + 1, i)
+            } else {
+                continue;
+            };
+            let half = 0.5 * (diff.abs() - slope);
+            let dz = half.min(self.cells[src].loose);
+            if dz <= 1e-9 {
+                continue;
+            }
+            let c = &mut self.cells[src];
+            c.h -= dz;
+            c.loose -= dz;
+            Self::restate(c);
+            self.deposit_cell(dst, dz);
+            w.a = w.a.min(dst);
+            w.b = w.b.max(dst);
+            seen[i] = match (dst > src, dz < half) {
+                (true, false) => Flow::Right,
+                (false, false) => Flow::Left,
+                (true, true) => Flow::RightEmptied,
+                (false, true) => Flow::LeftEmptied,
+            };
+            let key = exchange_key(i, seen[i]);
+            signature = Some(signature.unwrap_or(0).wrapping_add(key));
+        }
+        w.forward = !w.forward;
+        signature
+    }
+
+    /// Jumps to the limit of the sweeps' exchanges once their pattern holds (the same
+    /// pairs exchange, the same way, sweep after sweep). Each exchange moves soil along
+    /// its pair, e_i − e_{i+1}, and solves one linear equation: h_i − h_{i+1} = ±s where
+    /// it moves half the excess, h = base of the giving cell where that cell runs out. On
+    /// a fixed pattern the sweeps are thus Kaczmarz's method (oblique where a cell runs
+    /// out) and tend to the one profile that differs from the present one by moves along
+    /// the pattern's pairs and solves all its equations (Kaczmarz, "Angenäherte Auflösung
+    /// von Systemen linearer Gleichungen", 1937). `pattern_limit` computes it chain by
+    /// chain; it is applied only where it moves soil downhill across every pair and
+    /// leaves no cell below its cohesive base, and the sweeps that follow check it.
+    /// Returns how many chains it moved.
+    fn project_pattern(&mut self, slope: f64, seen: &[Vec<Flow>; 2]) -> usize {
+        let n = self.cells.len();
+        let x: Vec<f64> = self.cells.iter().map(|c| c.h).collect();
+        let base: Vec<f64> = self.cells.iter().map(|c| c.h - c.loose).collect();
+        let mut pattern = vec![Flow::Still; n - 1];
+        for (i, p) in pattern.iter_mut().enumerate() {
+            *p = match (seen[0][i], seen[1][i]) {
+                (Flow::Still, f) | (f, Flow::Still) => f,
+                (f, g) if f == g => f,
+                // the two ways disagree: the pattern has not settled here
+                _ => return 0,
+            };
+        }
+        let mut y = x.clone();
+        let mut moved = 0;
+        let mut i = 0;
+        while i < n - 1 {
+            if pattern[i] == Flow::Still {
+                i += 1;
+                continue;
+            }
+            let c0 = i;
+            while i < n - 1 && pattern[i] != Flow::Still {
+                i += 1;
+            }
+            let c1 = i; // cells c0..=c1
+            if pattern_limit(
+                &x[c0..=c1],
+                &base[c0..=c1],
+                &pattern[c0..c1],
+                slope,
+                &mut y[c0..=c1],
+            ) {
+                for k in c0..=c1 {
+                    let c = &mut self.cells[k];
+                    if y[k] != x[k] {
+                        c.loose = (y[k] - base[k]).max(0.0);
+                        c.h = base[k] + c.loose;
+                        Self::restate(c);
+                    }
+                }
+                moved += 1;
+            }
+        }
+        moved
     }
 
     /// Largest excess (m per cell) of a loose slope over the angle of repose that loose
@@ -461,6 +582,143 @@ impl Terrain {
     }
 }
 
+/// Sweeps that repeat the pattern of exchanges of the sweep two before (the same way)
+/// after which the avalanche jumps to the pattern's limit. Measured on the 919 avalanches
+/// of three clay-bricks-roots sites (docs/soil.md §3, "Cost"): 64 sweeps make the
+/// avalanche 8× faster but move 37 % of the calls by more than 10 µm and ten times the
+/// sweeps' own order spread (a heap's peak still drifting when the pattern looked
+/// settled); 256 make it 6× faster and move 8.6 %; 512, 4.3× and 3.4 %.
+const STABLE_SWEEPS: usize = 256;
+
+/// The key of one exchange in a sweep's signature: Fibonacci hashing of (pair, kind)
+/// (Knuth, "The Art of Computer Programming" vol. 3, §6.4), summed over the sweep.
+fn exchange_key(pair: usize, flow: Flow) -> u64 {
+    ((4 * pair as u64) + flow as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+}
+
+/// The avalanche's window of cells a..=b (its pairs reach one cell beyond each end) and
+/// the direction of its next sweep.
+struct SweepWindow {
+    a: usize,
+    b: usize,
+    forward: bool,
+}
+
+/// How a sweep exchanged soil across the pair of cells (i, i+1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+enum Flow {
+    /// No exchange.
+    Still = 0,
+    /// Half the excess from i down to i+1: h_i − h_{i+1} = s after it.
+    Right = 1,
+    /// Half the excess from i+1 down to i: h_{i+1} − h_i = s after it.
+    Left = 2,
+    /// From i down to i+1, all of i's loose soil: h_i = base_i after it.
+    RightEmptied = 3,
+    /// From i+1 down to i, all of i+1's loose soil: h_{i+1} = base_{i+1} after it.
+    LeftEmptied = 4,
+}
+
+/// The limit of a chain of exchanges (cells 0..=m of the slices, `flow[p]` the exchange
+/// across cells p, p+1, none `Still`): the profile `y` = `x` moved along the chain's
+/// pairs that solves every pair's equation. A pair whose giving cell runs out pins that
+/// cell at its base and splits the chain into segments joined by slope equations; a
+/// segment holding one pinned cell is fixed by it, and the one segment that holds none
+/// takes the rest of the chain's soil (the moves conserve it). Returns false, leaving
+/// `y` untouched, where the pattern is not one the sweeps can settle on: a segment with
+/// two pins or more than one free segment (the equations are singular), soil carried
+/// uphill across a pair, a cell below its base, an emptied cell that would not pass its
+/// soil on (its pair no steeper than s).
+fn pattern_limit(x: &[f64], base: &[f64], flow: &[Flow], slope: f64, y: &mut [f64]) -> bool {
+    let m = flow.len();
+    // segments [start, end] of cells joined by slope equations
+    let mut segments: Vec<(usize, usize, Option<usize>)> = Vec::new();
+    let mut start = 0;
+    for p in 0..=m {
+        let split = p == m || matches!(flow[p], Flow::RightEmptied | Flow::LeftEmptied);
+        if split {
+            segments.push((start, p, None));
+            start = p + 1;
+        }
+    }
+    for p in 0..m {
+        let pinned = match flow[p] {
+            Flow::RightEmptied => p,
+            Flow::LeftEmptied => p + 1,
+            _ => continue,
+        };
+        let seg = segments
+            .iter_mut()
+            .find(|s| s.0 <= pinned && pinned <= s.1)
+            .unwrap();
+        if seg.2.is_some() {
+            return false;
+        }
+        seg.2 = Some(pinned);
+    }
+    if segments.iter().filter(|s| s.2.is_none()).count() > 1 {
+        return false;
+    }
+    // each segment's shape: q_k relative to its first cell
+    let mut q = vec![0.0; m + 1];
+    for &(s0, s1, _) in &segments {
+        for k in s0..s1 {
+            let drop = match flow[k] {
+                Flow::Right => slope,
+                Flow::Left => -slope,
+                _ => unreachable!("a segment's pairs hold slope equations"),
+            };
+            q[k + 1] = q[k] - drop;
+        }
+    }
+    let mut out = vec![0.0; m + 1];
+    let mut free = None;
+    let mut fixed_sum = 0.0;
+    for (j, &(s0, s1, pin)) in segments.iter().enumerate() {
+        if let Some(k) = pin {
+            let offset = base[k] - q[k];
+            for c in s0..=s1 {
+                out[c] = offset + q[c];
+                fixed_sum += out[c];
+            }
+        } else {
+            free = Some(j);
+        }
+    }
+    let total: f64 = x.iter().sum();
+    if let Some(j) = free {
+        let (s0, s1, _) = segments[j];
+        let shape: f64 = q[s0..=s1].iter().sum();
+        let offset = (total - fixed_sum - shape) / (s1 - s0 + 1) as f64;
+        for c in s0..=s1 {
+            out[c] = offset + q[c];
+        }
+    } else if (total - fixed_sum).abs() > 1e-12 {
+        return false;
+    }
+    // checks: downhill fluxes, no cell below its base, emptied cells pass their soil on
+    let mut flux = 0.0;
+    for p in 0..m {
+        flux += x[p] - out[p];
+        let (downhill, emptied_drop) = match flow[p] {
+            Flow::Right => (flux, None),
+            Flow::Left => (-flux, None),
+            Flow::RightEmptied => (flux, Some(out[p] - out[p + 1])),
+            Flow::LeftEmptied => (-flux, Some(out[p + 1] - out[p])),
+            Flow::Still => unreachable!(),
+        };
+        if downhill < -1e-13 || emptied_drop.is_some_and(|d| d <= slope) {
+            return false;
+        }
+    }
+    if out.iter().zip(base).any(|(&o, &b)| o < b - 1e-12) {
+        return false;
+    }
+    y.copy_from_slice(&out);
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -511,5 +769,90 @@ mod tests {
         assert!(t.loose_slope_excess() <= 2e-9, "{}", t.loose_slope_excess());
         let m1 = t.mass_above(-1.0);
         assert!((m1 - m0 - area * soil.loose.density).abs() <= 1e-9 * m1);
+    }
+
+    /// Four avalanches of the kinds a pass makes (docs/soil.md §3, "Cost"), each from
+    /// the same start three ways: sweeps only, first sweep forward (the reference) and
+    /// backward (the sweeps' own spread: which of the stable surfaces they stop on
+    /// depends on their order), and `relax_loose` with its projection steps.
+    fn avalanche_cases() -> Vec<(&'static str, Terrain, usize, usize)> {
+        let soil = Arc::new(SoilParams::default());
+        let cfg = TerrainConfig {
+            x_min: 0.5,
+            x_max: 3.0,
+            cell: 0.005,
+            z0: -0.55,
+        };
+        let rho = soil.loose.density;
+        let fresh = || Terrain::new(&cfg, soil.clone());
+        let mut cases = Vec::new();
+        // a tent of 0.1 m² on the flat floor
+        let t = fresh();
+        let j = t.index_of(1.75);
+        let mut u = t.clone();
+        u.deposit_mass(j - 40, j + 40, 0.1 * rho, false);
+        cases.push(("tent on a flat floor", u, j - 40, j + 40));
+        // the end-of-pass dump against the section's closed end at x_min
+        let mut u = t.clone();
+        u.deposit_mass(0, 150, 0.17 * rho, false);
+        cases.push(("tent against the closed end", u, 0, 150));
+        // a tent at the edge of a trench cut 0.3 m deep in cohesive soil: loose soil runs
+        // over the edge, which it leaves bare
+        let mut u = t.clone();
+        let (k0, k1) = (u.index_of(1.5), u.index_of(2.5));
+        for k in k0..=k1 {
+            u.cut_cell(k, -0.85);
+        }
+        u.deposit_mass(k0 - 60, k0 + 10, 0.05 * rho, false);
+        cases.push(("tent at a trench's edge", u, k0 - 60, k0 + 10));
+        // a small spill near the top of a loose heap already at the angle of repose
+        let mut u = t.clone();
+        u.deposit_mass(j - 20, j + 20, 0.12 * rho, true);
+        let top = (0..u.len())
+            .max_by(|&a, &b| u.cells[a].h.total_cmp(&u.cells[b].h))
+            .unwrap();
+        u.deposit_mass(top + 5, top + 12, 0.004 * rho, false);
+        cases.push((
+            "spill on a heap at the angle of repose",
+            u,
+            top + 5,
+            top + 12,
+        ));
+        cases
+    }
+
+    fn max_dh(a: &Terrain, b: &Terrain) -> f64 {
+        a.cells
+            .iter()
+            .zip(&b.cells)
+            .map(|(p, q)| (p.h - q.h).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn the_projection_steps_end_where_the_sweeps_do() {
+        for (what, start, j0, j1) in avalanche_cases() {
+            let mut fwd = start.clone();
+            fwd.relax_loose_by_sweeps(j0, j1, true);
+            let mut bwd = start.clone();
+            bwd.relax_loose_by_sweeps(j0, j1, false);
+            let mut fast = start.clone();
+            let jumps = fast.relax_loose(j0, j1);
+            let (spread, off) = (max_dh(&fwd, &bwd), max_dh(&fwd, &fast));
+            let m = |t: &Terrain| t.cells.iter().map(|c| c.h).sum::<f64>();
+            let dm = m(&fast) - m(&start);
+            println!(
+                "{what}: {jumps} jumps, projection vs sweeps {off:.3e} m, sweeps fwd vs bwd \
+                 {spread:.3e} m, mass {dm:.1e} m, excess {:.1e} m",
+                fast.loose_slope_excess()
+            );
+            assert!(jumps > 0, "{what}: the avalanche never jumped");
+            // Measured (STABLE_SWEEPS = 256): projection vs sweeps 2.4e-7, 9.2e-6, 7.3e-8 and
+            // 1.0e-5 m over the four cases; the sweeps' own order spread 3.3e-7, 1.9e-6,
+            // 2.2e-5 and 2.5e-5 m. A wrong limit (an offset, a segment's soil) moves mm.
+            assert!(off <= 2e-5, "{what}: {off:.3e} m from the sweeps' surface");
+            assert!(dm.abs() <= 1e-11, "{what}: mass changed by {dm:e} m");
+            assert!(fast.loose_slope_excess() <= 2e-9, "{what}: not at rest");
+        }
     }
 }
