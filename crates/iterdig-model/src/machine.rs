@@ -18,7 +18,7 @@
 //! tracks the default cut to 0.4 mm RMS against 7.7 mm for the steady map
 //! (docs/model.md §5).
 
-use crate::actuator::{Actuators, Cylinder, Hydraulics};
+use crate::actuator::Actuators;
 use crate::dynamics::rnea;
 use crate::kinematics::ArmModel;
 use crate::params::{ArmParams, Checker, HydraulicParams, ParamIssue};
@@ -126,22 +126,6 @@ impl MachineModel {
     /// from period to period, so the pressure transients at valve reversals and the
     /// oil's compressibility are part of F. Commands saturate at ±1.
     pub fn dynamic_inverse(&self, traj: &JointTrajectory) -> Vec<Joint3> {
-        self.dynamic_inverse_with(traj, held_openings)
-    }
-
-    /// [`MachineModel::dynamic_inverse`] with its stage 1 found by `held` instead of the
-    /// fast root finder; the piston forces before it and the inverted spool lag after it
-    /// are the same. `held(cylinder, hydraulics, demand, dt)` gets one joint's `demand`:
-    /// the cylinder length l (m), velocity ẋ (m/s) and required piston force F (N) of
-    /// every sample, then of one more sample at rest after the pass (same length and
-    /// force, no motion); it returns the held opening x̄_i of every period
-    /// [t_i, t_{i+1}], i = 0..n−1. The seam through which tests/inverse.rs runs the
-    /// definition's plain bisection, which the fast finder must match bit for bit.
-    pub fn dynamic_inverse_with(
-        &self,
-        traj: &JointTrajectory,
-        held: impl Fn(&Cylinder, &Hydraulics, &[(f64, f64, f64)], f64) -> Vec<f64>,
-    ) -> Vec<Joint3> {
         let n = traj.len();
         let mut out = vec![Joint3::zeros(); n];
         if n == 0 {
@@ -151,6 +135,7 @@ impl MachineModel {
         let tau: Vec<Joint3> = (0..n)
             .map(|i| rnea(&self.arm, &traj.q[i], &traj.qd[i], &traj.qdd[i]))
             .collect();
+        let h = traj.dt / INVERSE_SUBSTEPS as f64;
         let lead = hy.valve_time_constant / (2.0 * traj.dt);
         for j in 0..3 {
             let c = &self.actuators.cylinders[j];
@@ -166,9 +151,42 @@ impl MachineModel {
                 .collect();
             let (l_end, _, f_end) = geo[n - 1];
             geo.push((l_end, 0.0, f_end));
+            let (mut pa, mut pb) = c.hold_pressures(geo[0].2, hy);
             // Stage 1: the held spool opening x̄_i of every period [t_i, t_{i+1}],
             // i = 0..n−1 (the last period is the one at rest after the pass).
-            let spool = held(c, hy, &geo, traj.dt);
+            let mut spool = Vec::with_capacity(n);
+            let mut root = SpoolRoot::default();
+            let kb = h * hy.bulk_modulus;
+            for i in 0..n {
+                let (l0, v0, _) = geo[i];
+                let (l1, v1, f1) = geo[i + 1];
+                // The pose-only terms of the substeps (they do not depend on the
+                // opening): β·h/V of each chamber and the piston flows A·ẋ.
+                let sub: [[f64; 4]; INVERSE_SUBSTEPS] = std::array::from_fn(|k| {
+                    let w = (k as f64 + 0.5) / INVERSE_SUBSTEPS as f64;
+                    let (l, v) = (l0 + w * (l1 - l0), v0 + w * (v1 - v0));
+                    let (va, vb) = c.volumes(l);
+                    [kb / va, c.area_cap * v, kb / vb, c.area_rod * v]
+                });
+                // Chamber pressures after the period for a held opening x (explicit
+                // Euler, the same operations as ṗ = β/V·(Q ∓ A·ẋ) written out).
+                let step = |x: f64| {
+                    let (mut a, mut b) = (pa, pb);
+                    for [ka, qa_piston, kb, qb_piston] in sub {
+                        let (qa, qb) = c.valve_flows(x, a, b, hy);
+                        a += ka * (qa - qa_piston);
+                        b += kb * (qb + qb_piston);
+                    }
+                    (a, b)
+                };
+                let net = |x: f64| {
+                    let (a, b) = step(x);
+                    a * c.area_cap - b * c.area_rod - f1
+                };
+                let x = root.solve(net);
+                (pa, pb) = step(x);
+                spool.push(x);
+            }
             // Stage 2: invert the spool lag at mid-period (closed valve outside the pass).
             let at = |i: isize| -> f64 {
                 if i < 0 || i as usize >= n {
@@ -185,50 +203,6 @@ impl MachineModel {
         }
         out
     }
-}
-
-/// Stage 1 of [`MachineModel::dynamic_inverse`] for one joint, fast (the `held` of
-/// [`MachineModel::dynamic_inverse_with`]): starting from the hold pressures of the
-/// first sample, each period's opening by [`SpoolRoot`], the pose-only terms of the
-/// substeps computed once per period.
-fn held_openings(c: &Cylinder, hy: &Hydraulics, geo: &[(f64, f64, f64)], dt: f64) -> Vec<f64> {
-    let n = geo.len() - 1;
-    let h = dt / INVERSE_SUBSTEPS as f64;
-    let (mut pa, mut pb) = c.hold_pressures(geo[0].2, hy);
-    let mut spool = Vec::with_capacity(n);
-    let mut root = SpoolRoot::default();
-    let kb = h * hy.bulk_modulus;
-    for i in 0..n {
-        let (l0, v0, _) = geo[i];
-        let (l1, v1, f1) = geo[i + 1];
-        // The pose-only terms of the substeps (they do not depend on the
-        // opening): β·h/V of each chamber and the piston flows A·ẋ.
-        let sub: [[f64; 4]; INVERSE_SUBSTEPS] = std::array::from_fn(|k| {
-            let w = (k as f64 + 0.5) / INVERSE_SUBSTEPS as f64;
-            let (l, v) = (l0 + w * (l1 - l0), v0 + w * (v1 - v0));
-            let (va, vb) = c.volumes(l);
-            [kb / va, c.area_cap * v, kb / vb, c.area_rod * v]
-        });
-        // Chamber pressures after the period for a held opening x (explicit
-        // Euler, the same operations as ṗ = β/V·(Q ∓ A·ẋ) written out).
-        let step = |x: f64| {
-            let (mut a, mut b) = (pa, pb);
-            for [ka, qa_piston, kb, qb_piston] in sub {
-                let (qa, qb) = c.valve_flows(x, a, b, hy);
-                a += ka * (qa - qa_piston);
-                b += kb * (qb + qb_piston);
-            }
-            (a, b)
-        };
-        let net = |x: f64| {
-            let (a, b) = step(x);
-            a * c.area_cap - b * c.area_rod - f1
-        };
-        let x = root.solve(net);
-        (pa, pb) = step(x);
-        spool.push(x);
-    }
-    spool
 }
 
 /// The held opening x̄ of one period as [`MachineModel::dynamic_inverse`] defines it,

@@ -11,7 +11,7 @@
 
 mod common;
 
-use iterdig_model::actuator::{Cylinder, Hydraulics};
+use iterdig_model::dynamics::rnea;
 use iterdig_model::path::{cut_reference, CutPathParams};
 use iterdig_model::{InverseModel, Joint3, JointTrajectory, MachineModel};
 
@@ -149,68 +149,88 @@ fn f_of_a_pose_held_at_rest_is_zero() {
     }
 }
 
-/// The dynamic inverse with its stage 1 as first written (before the bracketed bisection
-/// and the precomputed substep terms of `MachineModel::dynamic_inverse`): every period's
+/// The dynamic inverse as first written (before the bracketed bisection and the
+/// precomputed substep terms of `MachineModel::dynamic_inverse`): every period's
 /// opening by 40 plain bisection steps on [−1, 1], every substep's geometry recomputed.
-/// The stages that change left alone, the piston forces before it and the inverted
-/// spool lag after it, are the model's (`dynamic_inverse_with`). Kept as the oracle the
-/// fast version must match bit for bit.
+/// Kept as the oracle the fast version must match bit for bit.
 fn dynamic_inverse_oracle(m: &MachineModel, traj: &JointTrajectory) -> Vec<Joint3> {
-    m.dynamic_inverse_with(traj, plain_bisection_openings)
-}
-
-/// Stage 1 of the oracle for one joint: the held opening of every period of `geo`
-/// (length, velocity, force per sample, and one more at rest after the pass).
-fn plain_bisection_openings(
-    c: &Cylinder,
-    hy: &Hydraulics,
-    geo: &[(f64, f64, f64)],
-    dt: f64,
-) -> Vec<f64> {
     const SUBSTEPS: usize = 4;
-    let n = geo.len() - 1;
-    let h = dt / SUBSTEPS as f64;
-    let (mut pa, mut pb) = c.hold_pressures(geo[0].2, hy);
-    let mut spool = Vec::with_capacity(n);
-    for i in 0..n {
-        let (l0, v0, _) = geo[i];
-        let (l1, v1, f1) = geo[i + 1];
-        let step = |x: f64| {
-            let (mut a, mut b) = (pa, pb);
-            for k in 0..SUBSTEPS {
-                let w = (k as f64 + 0.5) / SUBSTEPS as f64;
-                let (l, v) = (l0 + w * (l1 - l0), v0 + w * (v1 - v0));
-                let (va, vb) = c.volumes(l);
-                let (qa, qb) = c.valve_flows(x, a, b, hy);
-                a += h * hy.bulk_modulus / va * (qa - c.area_cap * v);
-                b += h * hy.bulk_modulus / vb * (qb + c.area_rod * v);
-            }
-            (a, b)
-        };
-        let net = |x: f64| {
-            let (a, b) = step(x);
-            a * c.area_cap - b * c.area_rod - f1
-        };
-        let x = if net(1.0) <= 0.0 {
-            1.0
-        } else if net(-1.0) >= 0.0 {
-            -1.0
-        } else {
-            let (mut lo, mut hi) = (-1.0f64, 1.0f64);
-            for _ in 0..40 {
-                let mid = 0.5 * (lo + hi);
-                if net(mid) > 0.0 {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            0.5 * (lo + hi)
-        };
-        (pa, pb) = step(x);
-        spool.push(x);
+    let n = traj.len();
+    let mut out = vec![Joint3::zeros(); n];
+    if n == 0 {
+        return out;
     }
-    spool
+    let hy = &m.actuators.hydraulics;
+    let tau: Vec<Joint3> = (0..n)
+        .map(|i| rnea(&m.arm, &traj.q[i], &traj.qd[i], &traj.qdd[i]))
+        .collect();
+    let h = traj.dt / SUBSTEPS as f64;
+    let lead = hy.valve_time_constant / (2.0 * traj.dt);
+    for j in 0..3 {
+        let c = &m.actuators.cylinders[j];
+        let mut geo: Vec<(f64, f64, f64)> = (0..n)
+            .map(|i| {
+                let (l, arm) = c.length_and_arm(traj.q[i][j]);
+                let xd = arm * traj.qd[i][j];
+                (l, xd, tau[i][j] / arm + c.friction(xd))
+            })
+            .collect();
+        let (l_end, _, f_end) = geo[n - 1];
+        geo.push((l_end, 0.0, f_end));
+        let (mut pa, mut pb) = c.hold_pressures(geo[0].2, hy);
+        let mut spool = Vec::with_capacity(n);
+        for i in 0..n {
+            let (l0, v0, _) = geo[i];
+            let (l1, v1, f1) = geo[i + 1];
+            let step = |x: f64| {
+                let (mut a, mut b) = (pa, pb);
+                for k in 0..SUBSTEPS {
+                    let w = (k as f64 + 0.5) / SUBSTEPS as f64;
+                    let (l, v) = (l0 + w * (l1 - l0), v0 + w * (v1 - v0));
+                    let (va, vb) = c.volumes(l);
+                    let (qa, qb) = c.valve_flows(x, a, b, hy);
+                    a += h * hy.bulk_modulus / va * (qa - c.area_cap * v);
+                    b += h * hy.bulk_modulus / vb * (qb + c.area_rod * v);
+                }
+                (a, b)
+            };
+            let net = |x: f64| {
+                let (a, b) = step(x);
+                a * c.area_cap - b * c.area_rod - f1
+            };
+            let x = if net(1.0) <= 0.0 {
+                1.0
+            } else if net(-1.0) >= 0.0 {
+                -1.0
+            } else {
+                let (mut lo, mut hi) = (-1.0f64, 1.0f64);
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    if net(mid) > 0.0 {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                0.5 * (lo + hi)
+            };
+            (pa, pb) = step(x);
+            spool.push(x);
+        }
+        let at = |i: isize| -> f64 {
+            if i < 0 || i as usize >= n {
+                0.0
+            } else {
+                spool[i as usize]
+            }
+        };
+        for (i, o) in out.iter_mut().enumerate() {
+            let k = i as isize;
+            let u = at(k) + lead * (at(k + 1) - at(k - 1));
+            o[j] = c.command_sign() * u.clamp(-1.0, 1.0);
+        }
+    }
+    out
 }
 
 /// Motion of a record as the DLC and the extraction (11) see it: the positions plus
