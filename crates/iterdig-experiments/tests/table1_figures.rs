@@ -6,15 +6,15 @@
 //!
 //! | cut | VSO min RMS, cm | VSO pass | DLC pass / RMS, cm | ILC pass / RMS, cm |
 //! |---|---|---|---|---|
-//! | A | 13.264–13.819 (sd 0.197) | 8–11 | 7 / 11.785–11.788 (sd 0.0012) | 6 / 12.935–12.940 (sd 0.0019) |
-//! | B | 11.751–11.910 (sd 0.058) | 8–12 | 7 / 10.868–10.870 (sd 0.0007) | 6 / 11.066–11.069 (sd 0.0010) |
-//! | C | 1.502–1.654 (sd 0.058) | 7–12 | 6 / 1.301–1.303 (sd 0.0007) | 9 / 0.837–0.839 (sd 0.0008) |
-//! | D | 1.467–1.607 (sd 0.048) | 7–16 | 6 / 1.244–1.246 (sd 0.0006) | 9 / 0.790–0.792 (sd 0.0004) |
+//! | A | 13.124–13.745 (sd 0.206) | 8–11 | 7 / 12.067–12.070 (sd 0.0009) | 6 / 12.273–12.278 (sd 0.0017) |
+//! | B | 12.252–12.422 (sd 0.061) | 8–12 | 7 / 11.241–11.244 (sd 0.0013) | 6 / 11.904–11.907 (sd 0.0010) |
+//! | C | 1.502–1.655 (sd 0.058) | 7–12 | 6 / 1.300–1.302 (sd 0.0006) | 9 / 0.836–0.838 (sd 0.0006) |
+//! | D | 1.466–1.607 (sd 0.048) | 7–16 | 6 / 1.242–1.244 (sd 0.0006) | 9 / 0.789–0.790 (sd 0.0004) |
 //!
-//! (Measured after data/paper was regenerated with the converged avalanche and the
-//! controllers retuned on the new cut A.)
+//! (Measured 2026-12-22 after data/paper was regenerated with the avalanche's projection
+//! step, docs/soil.md §3; `iterdig tune` on the new cut A keeps the shipped settings.)
 //! Half and a quarter of the step (6, 12 substeps) stay inside these ranges (VSO min A
-//! 13.573, B 11.835, C 1.502, D 1.549 at both; DLC and ILC passes unchanged). The RMS bounds are 5 sd
+//! 13.454, B 12.335, C 1.502, D 1.550 at both; DLC and ILC passes unchanged). The RMS bounds are 5 sd
 //! around the shipped value (at least 0.005 cm); the DLC and ILC passes are exact
 //! (the same on every stream and step). The VSO's pass, and so the "extra passes"
 //! column, is not a figure: the VSO flattens over the repeated passes and which of
@@ -63,31 +63,31 @@ type Row = (
 const SHIPPED: [Row; 4] = [
     (
         "A",
-        (13.573, 0.99),
+        (13.454, 1.04),
         7,
-        (11.786, 0.006),
-        Some((6, 12.937, 0.010)),
+        (12.070, 0.005),
+        Some((6, 12.275, 0.009)),
     ),
     (
         "B",
-        (11.835, 0.29),
+        (12.335, 0.31),
         7,
-        (10.868, 0.005),
-        Some((6, 11.068, 0.005)),
+        (11.243, 0.007),
+        Some((6, 11.905, 0.006)),
     ),
     (
         "C",
         (1.502, 0.29),
         6,
         (1.301, 0.005),
-        Some((9, 0.837, 0.005)),
+        Some((9, 0.836, 0.005)),
     ),
     (
         "D",
-        (1.549, 0.24),
+        (1.550, 0.24),
         6,
-        (1.245, 0.005),
-        Some((9, 0.791, 0.005)),
+        (1.243, 0.005),
+        Some((9, 0.789, 0.005)),
     ),
 ];
 
@@ -118,21 +118,23 @@ fn table1_values() {
 }
 
 /// The README's figures of the replay's last pass (the 4th repeated one) and of pass
-/// 1: "the baseline is still 18–21 cm off after its 8 passes" (A, B), "VSO 12–14 cm,
-/// DLC 9.2–10.7 cm, ILC 6.0–7.6 cm at the end" (A, B), "ct ends at 0.3 cm, the learners
-/// at 0.17–0.22 cm, the VSO at 1.7–1.8 cm" (C, D), "the VSO is best on pass 1". Measured
-/// over encoder streams 1–8 (last pass, cm):
+/// 1: "the baseline is still 19–21.5 cm off after its 8 passes" (A, B), "VSO 12.7–13.6
+/// cm, DLC 9.7–10.5 cm, ILC 6.5–7.6 cm at the end" (A, B), "ct ends at 0.3 cm, the
+/// learners at 0.17–0.22 cm, the VSO at 1.7–1.8 cm" (C, D), "the VSO is best on pass 1".
+/// Measured over encoder streams 1–8 (last pass, cm):
 ///
 /// | cut | ct | ILC | DLC | VSO |
 /// |---|---|---|---|---|
-/// | A | 21.292–21.294 (sd 0.0010) | 7.548–7.553 (0.0017) | 10.661–10.665 (0.0012) | 13.450–13.913 (0.179) |
-/// | B | 17.999–18.002 (0.0011) | 5.970–5.972 (0.0007) | 9.165–9.169 (0.0013) | 11.751–12.285 (0.195) |
-/// | C | 0.296–0.298 (0.0008) | 0.172–0.174 (0.0005) | 0.220–0.223 (0.0010) | 1.539–1.923 (0.116) |
-/// | D | 0.298–0.301 (0.0010) | 0.172–0.175 (0.0007) | 0.223–0.224 (0.0004) | 1.467–1.919 (0.135) |
+/// | A | 21.492–21.496 (sd 0.0012) | 7.591–7.596 (0.0016) | 10.516–10.519 (0.0010) | 13.340–13.868 (0.206) |
+/// | B | 19.180–19.184 (0.0016) | 6.480–6.485 (0.0019) | 9.685–9.688 (0.0012) | 12.252–12.747 (0.183) |
+/// | C | 0.296–0.298 (0.0009) | 0.172–0.174 (0.0005) | 0.220–0.222 (0.0008) | 1.540–1.922 (0.116) |
+/// | D | 0.298–0.301 (0.0010) | 0.172–0.175 (0.0006) | 0.223–0.224 (0.0004) | 1.466–1.918 (0.135) |
 ///
-/// (6 substeps, stream 1: inside these ranges.) Bounds 5 sd around the shipped value, at
-/// least 0.005 cm. On pass 1 the VSO is 6.0–15.4 cm ahead of the others on every stream
-/// and at 6 substeps (29.8–33.5 cm against 36.2–46.7 cm), bound 3 cm.
+/// (6 and 12 substeps, stream 1: inside these ranges or at their edge.) Bounds 5 sd
+/// around the shipped value, at least 0.005 cm. On pass 1 the VSO is 6.0–15.4 cm ahead
+/// of the others on every stream and at 6 and 12 substeps (29.8–33.5 cm against
+/// 36.2–46.7 cm), bound 3 cm. (Measured 2026-12-22, data/paper of the avalanche's
+/// projection step.)
 /// (controller, last-pass RMS cm, bound cm).
 type EndValue = (ControllerKind, f64, f64);
 
@@ -142,26 +144,26 @@ fn replay_end_values_and_pass_one() {
         (
             "A",
             [
-                (Ct, 21.292, 0.005),
-                (Ilc, 7.552, 0.009),
-                (Dlc, 10.661, 0.006),
-                (Vso, 13.703, 0.90),
+                (Ct, 21.493, 0.006),
+                (Ilc, 7.594, 0.008),
+                (Dlc, 10.516, 0.005),
+                (Vso, 13.564, 1.04),
             ],
         ),
         (
             "B",
             [
-                (Ct, 18.000, 0.006),
-                (Ilc, 5.972, 0.005),
-                (Dlc, 9.168, 0.007),
-                (Vso, 12.170, 0.98),
+                (Ct, 19.183, 0.009),
+                (Ilc, 6.485, 0.010),
+                (Dlc, 9.686, 0.006),
+                (Vso, 12.692, 0.92),
             ],
         ),
         (
             "C",
             [
                 (Ct, 0.298, 0.005),
-                (Ilc, 0.172, 0.005),
+                (Ilc, 0.173, 0.005),
                 (Dlc, 0.221, 0.005),
                 (Vso, 1.776, 0.59),
             ],
@@ -187,9 +189,9 @@ fn replay_end_values_and_pass_one() {
             );
         }
         // "In the soft clay of C and D the baseline finishes the cut itself by pass 7–8
-        // (0.3 cm)": ct's pass 8 is 0.3144–0.3168 (C) and 0.3115–0.3137 cm (D) over
-        // encoder streams 1–8 (sd 0.0007, 0.0006 cm; the same at 6 and 12 substeps), pass
-        // 7 still 0.777–0.779 and 0.710–0.711 cm. Bound 5 sd, at least 0.005 cm.
+        // (0.3 cm)": ct's pass 8 is 0.314–0.317 (C) and 0.311–0.314 cm (D) over encoder
+        // streams 1–8 (sd 0.0007, 0.0007 cm; the same at 6 and 12 substeps), pass 7 still
+        // 0.776–0.778 and 0.709–0.710 cm. Bound 5 sd, at least 0.005 cm.
         if let Some(p8) = match cut {
             "C" => Some((0.315, 0.005)),
             "D" => Some((0.313, 0.005)),
@@ -208,10 +210,10 @@ fn replay_end_values_and_pass_one() {
 }
 
 /// The VSO's pass in Table I should not depend on the encoder noise stream. It does:
-/// over streams 1–8 its minimum falls on pass 8, 11, 10, 10, 10, 11, 11, 10 of cut A,
-/// and on passes 8–12 (B), 7–12 (C) and 7–16 (D), while its RMS moves by ≤ 0.56 cm.
+/// over streams 1–8 its minimum falls on pass 8, 10, 10, 10, 11, 11, 11, 10 of cut A,
+/// and on passes 8–12 (B), 7–12 (C) and 7–16 (D), while its RMS moves by ≤ 0.62 cm.
 #[test]
-#[ignore = "numbers: the VSO minimum's pass is a draw of the encoder noise: cut A 8, 11, 10, 10, 10, 11, 11, 10 over streams 1–8 (sensors.seed), B 8–12, C 7–12, D 7–16, with the RMS within 0.56 cm; the README's VSO pass and DLC/ILC 'extra' columns are not reproducible"]
+#[ignore = "numbers: the VSO minimum's pass is a draw of the encoder noise: cut A 8, 10, 10, 10, 11, 11, 11, 10 over streams 1–8 (sensors.seed), B 8–12, C 7–12, D 7–16, with the RMS within 0.62 cm; the README's VSO pass and DLC/ILC 'extra' columns are not reproducible"]
 fn the_vso_minimum_falls_on_the_same_pass() {
     let base = Context::builtin().unwrap();
     let cuts = paper_cuts();
