@@ -635,15 +635,15 @@ fn pattern_limit(x: &[f64], base: &[f64], flow: &[Flow], slope: f64, y: &mut [f6
     // segments [start, end] of cells joined by slope equations
     let mut segments: Vec<(usize, usize, Option<usize>)> = Vec::new();
     let mut start = 0;
-    for p in 0..=m {
-        let split = p == m || matches!(flow[p], Flow::RightEmptied | Flow::LeftEmptied);
-        if split {
+    for (p, f) in flow.iter().enumerate() {
+        if matches!(f, Flow::RightEmptied | Flow::LeftEmptied) {
             segments.push((start, p, None));
             start = p + 1;
         }
     }
-    for p in 0..m {
-        let pinned = match flow[p] {
+    segments.push((start, m, None));
+    for (p, f) in flow.iter().enumerate() {
+        let pinned = match f {
             Flow::RightEmptied => p,
             Flow::LeftEmptied => p + 1,
             _ => continue,
