@@ -855,4 +855,48 @@ mod tests {
             assert!(fast.loose_slope_excess() <= 2e-9, "{what}: not at rest");
         }
     }
+
+    /// The limit of a chain in which a cell runs out, by hand: soil flows from cell 0
+    /// over cell 1, which it leaves bare, down to cell 2. Cells 0–1 form the segment
+    /// pinned at cell 1's base (h_0 = base_1 + s, h_1 = base_1), cell 2 takes the rest.
+    /// A chain whose limit would carry soil uphill, or empty a cell below its base, is
+    /// refused and left alone.
+    #[test]
+    fn a_chain_through_an_emptied_cell_has_its_limit_by_hand() {
+        let s = 0.01;
+        let x = [1.00, 0.90, 0.20];
+        let base = [0.50, 0.80, 0.10];
+        let mut y = [0.0; 3];
+        assert!(pattern_limit(
+            &x,
+            &base,
+            &[Flow::Right, Flow::RightEmptied],
+            s,
+            &mut y
+        ));
+        let want = [0.81, 0.80, 2.10 - 0.81 - 0.80];
+        for (k, (g, w)) in y.iter().zip(want).enumerate() {
+            assert!((g - w).abs() <= 1e-15, "cell {k}: {g} against {w}");
+        }
+        // the same chain read uphill: its limit would move soil from 2 up to 1
+        let mut y = [0.0; 3];
+        assert!(!pattern_limit(
+            &x,
+            &base,
+            &[Flow::Left, Flow::LeftEmptied],
+            s,
+            &mut y
+        ));
+        assert_eq!(y, [0.0; 3], "a refused limit leaves y untouched");
+        // two cells that run out in one segment: singular, refused
+        let flows = [Flow::LeftEmptied, Flow::Right, Flow::RightEmptied];
+        let mut y = [0.0; 4];
+        assert!(!pattern_limit(
+            &[1.0, 1.2, 1.1, 0.2],
+            &[0.9, 1.0, 1.0, 0.1],
+            &flows,
+            s,
+            &mut y
+        ));
+    }
 }
