@@ -1,8 +1,10 @@
 """ReplaySession: learning laws written in Python reproduce the Rust ones.
 
 Oracle: the iterdig CLI's `replay --json` with the shipped settings minus the
-Q-filters. Tolerance 1e-9 m on every pass's RMS (the issue's bound); the measured
-difference is ≤ 3e-16 m (floating-point association of u0 + (u_sent − F·y)).
+Q-filters. Tolerance 1e-9 m on every pass's RMS (the issue's bound). The measured
+difference on the data of 2026-12-22: 0 for the DLC (bitwise, all four cuts), ≤ 2.0e-15 m
+for the PD-ILC (cut A; B–D ≤ 4.3e-16 m), floating-point association of the Python law's
+sums; on the previous data ≤ 3e-16 m (association of u0 + (u_sent − F·y)).
 """
 
 from __future__ import annotations
