@@ -104,27 +104,32 @@ fn mm(r: &Run) -> Vec<f64> {
     r.rms.iter().map(|e| (e * 1e4).round() / 10.0).collect()
 }
 
-/// Measured (mm; streams 1–8 at h | h/2 | h/4, streams 1–8 each | soil seeds 1–12):
+/// Measured (mm; streams 1–8 at h | h/2 | h/4, streams 1–8 each | soil seeds 1–12),
+/// re-measured 2026-12-22 on the avalanche's projection step:
 ///
 /// | quantity | shipped | streams 1–8 | h/2 | h/4 | soil seeds |
 /// |---|---|---|---|---|---|
 /// | pass 1 | 470.3 | 465.7–470.8 (sd 1.69) | 471.9–477.9 | 474.2–476.8 | 469.7–506.4 |
-/// | pass 8 | 186.9 | 157.2–197.2 (sd 13.7) | 252.1–270.8 | 256.5–278.5 | 62.2–250.0 |
-/// | pass 9 | 37.0 | 34.6–37.2 (sd 0.97) | 132.6–179.0 | 147.0–187.4 | 35.1–50.2 |
-/// | pass 10 | 32.6 | 31.9–32.6 (sd 0.29) | 33.2–36.5 | 33.2–37.6 | 32.6–33.4 |
-/// | pass 14 | 27.96 | 26.05–28.10 (sd 0.79) | 23.37–28.75 | 24.58–28.72 | 24.45–29.52 |
-/// | smallest gain, passes 1–10 | 4.47 | 2.66–5.19 (sd 0.90) | 10.9–14.7 | 7.2–17.8 | 2.44–16.99 |
-/// | largest rise, passes 10–14 | 0.30 | −0.98–0.30 (sd 0.40) | −1.83–0.42 | −1.08–0.49 | −0.96–0.30 |
-/// | gain per pass 10–14 / per pass 1–10 | 0.024 | 0.019–0.034 (sd 0.0044) | 0.024–0.054 | 0.028–0.057 | 0.020–0.045 |
-/// | floor excess after pass 14 | 20.3 | 18.7–21.4 (sd 0.85) | 15.2–23.0 | 16.5–23.4 | 16.7–25.1 |
+/// | pass 8 | 173.1 | 133.1–196.6 (sd 20.9) | 255.2–268.0 | 264.5–286.0 | 140.8–271.1 |
+/// | pass 9 | 35.9 | 35.3–37.9 (sd 0.82) | 137.1–163.2 | 150.4–204.6 | 34.7–112.5 |
+/// | pass 10 | 32.4 | 31.9–32.8 (sd 0.29) | 33.3–35.8 | 34.2–38.6 | 32.4–35.7 |
+/// | pass 14 | 24.62 | 24.62–28.23 (sd 1.23) | 24.32–28.32 | 25.08–28.13 | 24.62–28.84 |
+/// | smallest gain, passes 1–10 | 3.46 | 3.13–5.21 (sd 0.72) | 10.5–14.6 | 7.2–15.5 | 2.01–19.34 |
+/// | largest rise, passes 10–14 | −1.28 | −1.28–0.51 (sd 0.68) | −1.42–−0.01 | −1.08–0.61 | −1.28–−0.30 |
+/// | gain per pass 10–14 / per pass 1–10 | 0.040 | 0.021–0.040 (sd 0.0067) | 0.028–0.059 | 0.036–0.068 | 0.022–0.041 |
+/// | floor excess after pass 14 | 16.9 | 16.9–22.6 (sd 2.13) | 16.4–22.5 | 16.6–22.6 | 16.9–24.8 |
 ///
-/// The shape (improves, then plateaus short of the floor) holds on every stream, step
-/// and soil seed measured over 14 passes; over 10 it does not (the ignored test below).
-/// The values of passes 1 and 14 are bounded by 5 sd of the encoder-noise spread around
-/// the shipped value; at h/2 one stream's pass 14 (23.37 mm) lies below that band: the
-/// level of the plateau moves with the step by up to 4.6 mm, so the value holds at the
-/// shipped 3 substeps only (docs/testing.md). Since the soil fix of 2026-12-16 (before
-/// it, 20 passes wandered ±2 cm from pass 12).
+/// (Before the projection step the shipped run gave 470.3, 186.9, 37.0, 32.6, 27.96 mm,
+/// pass 14's sd 0.79 mm, and 20.3 mm of floor excess.) The shape (improves, then
+/// plateaus short of the floor) holds on every stream, step and soil seed measured over
+/// 14 passes; over 10 it does not (the ignored test below). The values of passes 1 and
+/// 14 are bounded by 5 sd of the encoder-noise spread around the shipped value (pass 14:
+/// reset by that rule to ±6.1 mm around 24.62 mm, from ±3.9 mm around 27.96 mm; the
+/// shipped stream is now the lowest of the eight); every step and soil seed measured
+/// lies inside both bands, but the level of the plateau moves with the step by up to
+/// 3.9 mm on one stream, so the value holds at the shipped 3 substeps only
+/// (docs/testing.md). Since the soil fix of 2026-12-16 (before it, 20 passes wandered
+/// ±2 cm from pass 12).
 #[test]
 fn fig1_convergence_slows_and_the_cut_stays_short_of_the_profile() {
     let r = shipped();
@@ -139,43 +144,46 @@ fn fig1_convergence_slows_and_the_cut_stays_short_of_the_profile() {
     // streams: a change of the soil, the arm or the controller that moves them by more
     // than the encoder noise fails (the 2× supply gives 253 mm and 15 mm).
     assert!((e[0] - 0.4703).abs() <= 0.0085, "pass 1: {mm:?}");
-    assert!((e[n - 1] - 0.02796).abs() <= 0.0039, "pass {n}: {mm:?}");
+    assert!((e[n - 1] - 0.02462).abs() <= 0.0061, "pass {n}: {mm:?}");
     // It improves on every pass up to the collapse to the floor: smallest gain over
-    // passes 1–10 measured 2.44 mm anywhere, 4.47 mm shipped, 5 sd of the streams below
-    // is 0. Catches a soil that forgets the terrain (rebuilt before every pass: the RMS
-    // stays at 463–470 mm and rises by up to 3.2 mm).
+    // passes 1–10 measured 2.01 mm anywhere, 3.46 mm shipped; 5 sd of the streams below
+    // the shipped gain is −0.1 mm, so this strict ordering, which held on every run
+    // measured, has a margin of 4.8 sd. Catches a soil that forgets the terrain (rebuilt
+    // before every pass: the RMS stays at 463–471 mm and rises by up to 3.2 mm).
     assert!(e[..10].windows(2).all(|w| w[1] < w[0]), "{mm:?}");
-    // Then it stalls: no pass 11–14 is worse than the one before by 2 mm (largest rise
-    // measured 0.49 mm, at h/4; 0.30 + 4 sd of the streams = 1.9 mm; the forgetful soil
-    // rises by 5.3 mm) ...
-    assert!(e[9..].windows(2).all(|w| w[1] < w[0] + 0.002), "{mm:?}");
+    // Then it stalls: no pass 11–14 is worse than the one before by 1.5 mm (largest
+    // rise measured 0.61 mm, at h/4; the shipped −1.28 + 4 sd of the streams = 1.46 mm,
+    // reset by that rule from 2 mm = 0.30 + 4 × 0.40 before the projection step; the
+    // forgetful soil rises by 5.3 mm) ...
+    assert!(e[9..].windows(2).all(|w| w[1] < w[0] + 0.0015), "{mm:?}");
     // ... and the convergence has vanished: passes 10–14 gain on average less than a
-    // tenth of the mean gain of passes 1–10 (measured 0.019–0.057 anywhere). Catches a
+    // tenth of the mean gain of passes 1–10 (measured 0.021–0.068 anywhere). Catches a
     // cut still converging at pass 10: with 0.9×, 0.8×, 0.7× the supply pressure the
     // collapse comes at passes 11–12, at pass 14 or not within 14 passes, and this
-    // ratio is 1.66, 2.96, 0.49.
+    // ratio is 1.65, 2.86, 0.49.
     let mean_gain = (e[0] - e[9]) / 9.0;
     let late_gain = (e[9] - e[n - 1]) / (n - 10) as f64;
     assert!(
         late_gain < 0.1 * mean_gain,
         "gain per pass 10–{n} {late_gain:.4} m vs 1–10 {mean_gain:.4} m: {mm:?}"
     );
-    // The cut is not finished: the floor stays above the profile by > 12 mm on average
-    // (15.2–25.1 mm measured anywhere, less 20 %). The arm's force limit keeps it there:
-    // twice the 70 bar supply leaves 4.5 mm. (Compaction does not: with the compaction
-    // rate 0 the run is the same shape, 27.2 mm at pass 14, 21.2 mm excess.)
-    assert!(r.excess > 0.012, "floor excess {:.4} m", r.excess);
+    // The cut is not finished: the floor stays above the profile by > 13 mm on average
+    // (16.4–24.8 mm measured anywhere, less 20 %: reset by that rule from 12 mm, when
+    // the smallest was 15.2 mm). The arm's force limit keeps it there: twice the 70 bar
+    // supply leaves 5.9 mm. (Compaction does not: with the compaction rate 0 the run is
+    // the same shape, 27.7 mm at pass 14, 21.6 mm excess.)
+    assert!(r.excess > 0.013, "floor excess {:.4} m", r.excess);
 }
 
 /// The plateau reached within 10 passes (the last pass gains less than a fifth of the
 /// mean gain of the passes before it), which this test asserted until issue 14 measured
-/// it: it holds on encoder streams 1–8 at the shipped step (ratio 0.049–0.096) but not
+/// it: it holds on encoder streams 1–8 at the shipped step (ratio 0.058–0.097) but not
 /// at h/2 or h/4, where the collapse to the floor is the tenth pass, nor on soil seed 2.
 #[test]
-#[ignore = "numbers: last gain / mean gain at pass 10 is 0.049–0.096 over streams 1–8 at 3 substeps, \
-            but 2.34–3.82 at 6 and 2.76–4.14 at 12 substeps (streams 1–8: the drop from 133–187 to \
-            33–38 mm is pass 9 → 10 there, pass 8 → 9 at h) and 0.298 on soil seed 2 (0.044–0.124 on 1–12 \
-            otherwise); over 14 passes the plateau holds everywhere (0.019–0.057 of the mean gain)"]
+#[ignore = "numbers: last gain / mean gain at pass 10 is 0.058–0.097 over streams 1–8 at 3 substeps, \
+            but 2.46–3.29 at 6 and 2.85–4.89 at 12 substeps (streams 1–8: the drop from 137–205 to \
+            33–39 mm is pass 9 → 10 there, pass 8 → 9 at h) and 1.56 on soil seed 2 (0.036–0.130 on 1–12 \
+            otherwise); over 14 passes the plateau holds everywhere (0.021–0.068 of the mean gain)"]
 fn fig1_the_plateau_is_reached_within_ten_passes() {
     let mut failures = vec![];
     for (substeps, soil_seed) in [(3, 7), (6, 7), (12, 7), (3, 2)] {
@@ -195,11 +203,12 @@ fn fig1_the_plateau_is_reached_within_ten_passes() {
     assert!(failures.is_empty(), "{failures:?}");
 }
 
-/// Measured over the 14 passes (streams 1–8 at h | h/2, h/4 | soil seeds 1–12):
-/// |terrain lost − dumped| ≤ 1.3e-15 of the section mass (~4500 kg) everywhere; the
+/// Measured over the 14 passes (streams 1–8 at h | h/2, h/4 | soil seeds 1–12;
+/// re-measured 2026-12-22 on the avalanche's projection step):
+/// |terrain lost − dumped| ≤ 1.2e-15 of the section mass (~4500 kg) everywhere; the
 /// bucket is full on most passes, at most 7.1e-15 kg (one ulp of 56 kg) above C·ρ_loose;
-/// total dumped 421.5 kg shipped, 416.6–423.2 (sd 2.33) | 423.0–432.9, 420.8–429.7 |
-/// 403.8–430.4 kg.
+/// total dumped 427.7 kg shipped, 419.5–427.7 (sd 3.30) | 423.6–431.1, 424.9–429.9 |
+/// 409.3–428.9 kg (before: 421.5 kg shipped, sd 2.33).
 #[test]
 fn material_is_conserved_in_the_section() {
     let r = shipped();
@@ -226,10 +235,11 @@ fn material_is_conserved_in_the_section() {
         total += dumped;
     }
     // the 60 cm × ~1 m × 0.45 m cut (~0.24 m³ ≈ 420 kg) takes 14 passes of a 56 kg
-    // bucket that leaves a 2 cm floor: 5 sd of the streams around the shipped total. A
+    // bucket that leaves a 2 cm floor: 5 sd of the streams around the shipped total
+    // (reset by that rule: 17 kg around 427.7 kg, from 12 kg around 421.5 kg). A
     // bucket that keeps less of its load, or an arm that cuts deeper (2× supply:
-    // 372.6 kg), fails; the step moves it by at most +11.4 kg (within the bound).
-    assert!((total - 421.5).abs() <= 12.0, "{total} kg");
+    // 371.6 kg), fails; the step moves it by at most +10.4 kg (within the bound).
+    assert!((total - 427.7).abs() <= 17.0, "{total} kg");
 }
 
 #[test]
