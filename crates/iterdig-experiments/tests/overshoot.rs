@@ -44,15 +44,16 @@
 //!
 //! What holds: where no command of the learner is at ±1 (C passes 6–11, D 6–13, the
 //! last of each the repeated pass) (7) predicts the pass to 0.0110 cm (ILC) and
-//! 0.0042 cm (DLC) while the disturbance term moves it by up to 0.9 cm; the ILC rises on A and B on the
-//! pass where the data change most (8); DLC rises less than the ILC on every pass where
-//! the ILC rises, and falls on all of them. What does not: the ILC does not
-//! overshoot *only* where the disturbance changes most (it rises on pass 4 of A and B,
-//! their smallest change; on C and D it falls on pass 3, the largest change, and rises
-//! on pass 4, the third largest; in the output space, T·Δd, the largest change is pass 2
-//! of every cut, where every learner falls by 22–31 cm), and the size of no overshoot is
-//! (7)'s linear prediction: it lies 0.71–8.63 cm below every rising pass, and predicts a
-//! fall on five of the seven (the two ignored tests, with these numbers).
+//! 0.0042 cm (DLC) while the disturbance term moves it by up to 0.9 cm; the ILC rises
+//! on A and B on the pass where the data change most (8); DLC rises less than the ILC
+//! on every pass where the ILC rises, and falls on all of them. What does not: the ILC
+//! does not overshoot *only* where the disturbance changes most (it rises on pass 4 of
+//! A and B, their smallest change; on C and D it falls on pass 3, the largest change,
+//! and rises on pass 4, the third largest; in the output space, T·Δd, the largest
+//! change is pass 2 of every cut, where every learner falls by 22–31 cm), and the size
+//! of no overshoot is (7)'s linear prediction: it lies 0.71–8.63 cm below every rising
+//! pass, and predicts a fall on five of the seven (the two ignored tests, with these
+//! numbers).
 
 mod common;
 use common::paper_cuts;

@@ -105,7 +105,8 @@ fn ct_does_not_learn() {
 /// bound is 7.9× the largest of these (4.6× on the data before, where B spanned
 /// 0.111 mm). Where the ILC is still converging it moves far more there (A 25.8, B
 /// 28.7–28.8 mm in the same runs); on C and D it has converged too (0.87–0.90,
-/// 0.04–0.09 mm), so the bound does not tell the two apart there. A drift under longer repeats is `repeat_edges.rs`'s.
+/// 0.04–0.09 mm), so the bound does not tell the two apart there. A drift under longer
+/// repeats is `repeat_edges.rs`'s.
 /// (Before issue 8 §3–4 the DLC drifted by up to 6 mm within these passes and the bound
 /// was 1 cm.)
 #[test]
