@@ -899,4 +899,59 @@ mod tests {
             &mut y
         ));
     }
+
+    /// Random avalanches on random ground (a trench cut in cohesive soil, an old loose
+    /// heap at rest, a new tent of loose soil anywhere): the projection steps conserve
+    /// the soil, never move cohesive soil or leave a cell with negative loose soil, and
+    /// end near the sweeps' own surface. Measured (release): the largest difference from
+    /// sweeping to the end is 2.8e-5 m over the 24 cases run here, 9.9e-5 m over 256 at
+    /// this seed and 2.6e-4 m over 256 at a random one; the bound, 2 mm, is 8× the largest,
+    /// against the 0.1–0.3 m by which a wrong limit moves the surface (the rejected
+    /// schemes of docs/soil.md §3).
+    mod random {
+        use super::*;
+        use proptest::prelude::*;
+
+        proptest! {
+            #![proptest_config(ProptestConfig { cases: 24, rng_seed: proptest::test_runner::RngSeed::Fixed(22), ..ProptestConfig::default() })]
+            #[test]
+            fn avalanches_conserve_soil_and_end_near_the_sweeps(
+                depth in 0.0..0.4f64,
+                trench_at in 1.0..2.2f64,
+                old_at in 0.7..2.8f64,
+                old_area in 0.0..0.1f64,
+                new_at in 0.6..2.9f64,
+                new_area in 0.005..0.12f64,
+                half_width in 5usize..80,
+            ) {
+                let soil = Arc::new(SoilParams::default());
+                let cfg = TerrainConfig { x_min: 0.5, x_max: 3.0, cell: 0.005, z0: -0.55 };
+                let rho = soil.loose.density;
+                let mut t = Terrain::new(&cfg, soil.clone());
+                let (k0, k1) = (t.index_of(trench_at), t.index_of(trench_at + 0.6));
+                for k in k0..=k1 {
+                    t.cut_cell(k, -0.55 - depth);
+                }
+                let j = t.index_of(old_at);
+                t.deposit_mass(j.saturating_sub(20), j + 20, old_area * rho, true);
+                let j = t.index_of(new_at);
+                let (j0, j1) = (j.saturating_sub(half_width), (j + half_width).min(t.len() - 1));
+                t.deposit_mass(j0, j1, new_area * rho, false);
+                let mut sweeps = t.clone();
+                sweeps.relax_loose_by_sweeps(j0, j1, true);
+                let mut fast = t.clone();
+                fast.relax_loose(j0, j1);
+                let sum = |u: &Terrain| u.cells.iter().map(|c| c.h).sum::<f64>();
+                prop_assert!((sum(&fast) - sum(&t)).abs() <= 1e-10, "soil not conserved");
+                for (k, (a, b)) in fast.cells.iter().zip(&t.cells).enumerate() {
+                    prop_assert!(a.loose >= 0.0, "cell {} loose {}", k, a.loose);
+                    prop_assert!(((a.h - a.loose) - (b.h - b.loose)).abs() <= 1e-12,
+                        "cell {}: cohesive soil moved", k);
+                }
+                let off = max_dh(&fast, &sweeps);
+                println!("off {off:.3e}");
+                prop_assert!(off <= 2e-3, "{:.3e} m from the sweeps' surface", off);
+            }
+        }
+    }
 }
