@@ -663,9 +663,13 @@ impl SoilModel {
         }
 
         // --- inclusions --------------------------------------------------------------
+        // The edge's x at the last `advance`: a rock whose centre it has passed since is
+        // being pushed out (the next `advance` captures it), so the window reaches it.
+        let last_x = data.last_tip.map(|t| t[0]);
         let start = data.inclusions.partition_point(|i| i.x < x - data.reach);
+        let end = last_x.map_or(x, |lx| x.max(lx)) + data.reach;
         for inc in &data.inclusions[start..] {
-            if inc.x > x + data.reach {
+            if inc.x > end {
                 break;
             }
             let wz = (z - inc.z) / inc.radius;
@@ -675,8 +679,13 @@ impl SoilModel {
             }
             match (inc.kind, inc.status) {
                 (InclusionType::Rock | InclusionType::Brick, InclusionStatus::Intact) => {
+                    // Past the centre the edge holds the full resistance only while it
+                    // pushes the rock out (it was on the near side at the last advance);
+                    // an edge that came to the far side without passing the centre (it
+                    // dipped into the band behind the rock) meets only its rear half.
                     let u = (x - inc.x) / inc.radius;
-                    let fu = if u <= 0.0 { 1.0 } else { bump(u) };
+                    let pushing = last_x.is_some_and(|lx| lx > inc.x);
+                    let fu = if u <= 0.0 && pushing { 1.0 } else { bump(u) };
                     let f = inc.strength * fu * bz;
                     out.inclusion_fx += f;
                     out.inclusion_fz += 0.6 * f * wz;
@@ -922,18 +931,24 @@ impl SoilModel {
             let wz = (z - inc.z) / inc.radius;
             let new_status = match (inc.kind, inc.status) {
                 (InclusionType::Rock | InclusionType::Brick, InclusionStatus::Intact) => {
-                    // Pushed past its centre (dislodged) or lying in the chip above the edge.
-                    if x <= inc.x && wz < 1.0 {
+                    // Pushed past its centre this period (dislodged), or lying in the
+                    // chip above the edge as it passes under the centre; not a rock the
+                    // edge had already passed above and dips into the band behind.
+                    if xp > inc.x && x <= inc.x && wz < 1.0 {
                         self.capture(data, k, x, z)
                     } else {
                         inc.status
                     }
                 }
                 (InclusionType::Root, InclusionStatus::Intact) => {
-                    if wz <= -1.0 && x <= inc.x {
+                    if wz <= -1.0 && xp > inc.x && x <= inc.x {
                         data.current.roots_snapped += 1;
                         InclusionStatus::Snapped // cut inside the chip
-                    } else if wz.abs() < 1.0 && x <= inc.x + inc.radius {
+                    } else if wz.abs() < 1.0
+                        && x <= inc.x + inc.radius
+                        && xp > inc.x - inc.radius
+                    {
+                        // the edge reached its span from the near side (not beyond it)
                         InclusionStatus::Hooked(x)
                     } else {
                         inc.status

@@ -532,37 +532,70 @@ fn inclusion_reach(s: &SoilSim) -> f64 {
     r_max + stretch + 0.01
 }
 
-/// (whether an intact rock or brick has its centre at or ahead of the edge by at most
-/// the search window with the edge inside its band, the window).
-fn passed_inside_band(s: &SoilSim, x: f64, z: f64) -> (bool, f64) {
-    let reach = inclusion_reach(s);
-    let hit = s.inclusions().iter().any(|i| {
-        matches!(i.kind, InclusionType::Rock | InclusionType::Brick)
-            && i.status == InclusionStatus::Intact
-            && x <= i.x
-            && i.x <= x + reach + 1e-5
-            && ((z - i.z) / i.radius).abs() < 1.0
-    });
-    (hit, reach)
+/// A rock the edge has passed the centre of since the last `advance` keeps its full
+/// resistance wherever the edge is until that `advance` captures it: no step at the end
+/// of the search window (before the fix, 2 000 N → 0 N across 2e-7 m at
+/// x = rock.x − reach, found by `force_is_continuous`).
+#[test]
+fn a_rock_being_pushed_out_keeps_its_resistance_until_captured() {
+    let mut s = with_inclusion("sandy-clay-loam", InclusionType::Rock, 0.05, 2000.0, 3.0);
+    let ze = Z0 - 0.1;
+    drag_line(&mut s, [1.8, ze], [1.52, ze]); // the near side, in the band
+    let reach = inclusion_reach(&s);
+    let at = |x: f64| s.force(&tool(x, ze, -0.3, 0.0)).inclusion_fx;
+    for x in [1.5, 1.45, 1.5 - reach + 1e-7, 1.5 - reach - 1e-7, 0.9] {
+        assert_eq!(at(x), 2000.0, "x = {x}");
+    }
+    drag_line(&mut s, [1.52, ze], [1.495, ze]);
+    assert_eq!(s.inclusions()[0].status, InclusionStatus::Captured);
 }
 
-/// Found by `force_is_continuous`: with the edge past an intact rock's centre inside
-/// its band, `force` keeps the rock's full resistance (fu = 1 for u ≤ 0) until the edge
-/// is the search window past it, and then drops it at once: a 2 kN step here, 804 N in
-/// the case the property test met. The fix (a fade over the rock's radius past its
-/// centre) changes the force inside an RK4 substep after a capture, hence the golden
-/// numbers: for the owner of the soil model.
+/// An edge that passed above a rock (its band's top at z_i + r) and dips into the band
+/// behind it (≥ 1 radius past the centre) does not touch it: the rock stays in the
+/// ground and resists nothing. Before the fix it was captured from up to 5.5 radii
+/// behind: 32 of 131 captures over the 4 paper cuts and 80 sites (20 per shipped soil,
+/// `ct`, 8 passes; docs/soil.md §4).
 #[test]
-#[ignore = "force() drops an intact rock passed inside its band in one step: 2000 N → 0 N across 2e-7 m at x = rock.x − reach"]
-fn an_intact_rock_passed_inside_its_band_drops_out_in_one_step() {
-    let s = with_inclusion("sandy-clay-loam", InclusionType::Rock, 0.05, 2000.0, 3.0);
-    let (_, reach) = passed_inside_band(&s, 0.0, 0.0);
-    let at = |x: f64| s.force(&tool(x, Z0 - 0.1, 0.3, 0.0)).inclusion_fx;
-    let (inside, outside) = (at(1.5 - reach + 1e-7), at(1.5 - reach - 1e-7));
-    assert!(
-        (inside - outside).abs() < 1.0,
-        "{inside} N → {outside} N across 2e-7 m"
-    );
+fn an_edge_that_dips_into_the_band_behind_a_rock_leaves_it() {
+    let mut s = with_inclusion("sandy-clay-loam", InclusionType::Rock, 0.05, 2000.0, 3.0);
+    let (zi, r) = (Z0 - 0.1, 0.05);
+    let above = zi + 1.1 * r;
+    drag_line(&mut s, [1.8, above], [1.4, above]);
+    assert_eq!(s.inclusions()[0].status, InclusionStatus::Intact);
+    let dip = zi + 0.9 * r;
+    drag_line(&mut s, [1.4, above], [1.38, dip]);
+    assert_eq!(s.inclusions()[0].status, InclusionStatus::Intact);
+    assert_eq!(s.current_pass().rocks_captured, 0);
+    assert_eq!(s.force(&tool(1.38, dip, -0.3, 0.0)).inclusion_fx, 0.0);
+    // within a radius behind the centre the edge meets the rock's rear half:
+    // S·b((x − x_i)/r)·b((z − z_i)/r), b(u) = (1 − u²)²
+    let f = s.force(&tool(1.5 - 0.5 * r, dip, -0.3, 0.0)).inclusion_fx;
+    let b = |u: f64| (1.0 - u * u).powi(2);
+    assert!((f - 2000.0 * b(0.5) * b(0.9)).abs() < 1e-9, "{f}");
+}
+
+/// Likewise a root: an edge that dips into its band beyond its span does not hook it,
+/// and one below it that has not passed under it does not cut it.
+#[test]
+fn an_edge_beyond_a_root_neither_hooks_nor_cuts_it() {
+    let root = || with_inclusion("clay-bricks-roots", InclusionType::Root, 0.005, 1000.0, 0.0);
+    let (zi, r) = (Z0 - 0.1, 0.005);
+    // above it, then down into its band 1.3 cm beyond it
+    let mut s = root();
+    drag_line(&mut s, [1.7, zi + 2.0 * r], [1.45, zi + 2.0 * r]);
+    drag_line(&mut s, [1.45, zi + 2.0 * r], [1.487, zi]);
+    assert_eq!(s.inclusions()[0].status, InclusionStatus::Intact);
+    assert_eq!(s.force(&tool(1.487, zi, -0.3, 0.0)).inclusion_fx, 0.0);
+    // above it, then straight down past its band: not cut in the chip
+    let mut s = root();
+    drag_line(&mut s, [1.7, zi + 2.0 * r], [1.48, zi + 2.0 * r]);
+    drag_line(&mut s, [1.48, zi + 2.0 * r], [1.48, zi - 2.0 * r]);
+    assert_eq!(s.inclusions()[0].status, InclusionStatus::Intact);
+    assert_eq!(s.current_pass().roots_snapped, 0);
+    // the near side, in its band: hooked, as before
+    let mut s = root();
+    drag_line(&mut s, [1.7, zi], [1.503, zi]);
+    assert!(matches!(s.inclusions()[0].status, InclusionStatus::Hooked(_)));
 }
 
 proptest! {
@@ -578,7 +611,7 @@ proptest! {
     /// 2e6 N/m at 0.2 m/s), the cut's depth stiffness (≤ 2e5 N/m), the strength's change
     /// along x (≤ 2e5 N/m, across compacted cells) and the velocity sensitivity
     /// F/v_reg ≲ 2e6 N·s/m. Over 2·10⁵ cases of this sampling (half with the cut
-    /// resistance mobilised, 4 % skipped as below) the largest ratio of change to bound
+    /// resistance mobilised) the largest ratio of change to bound
     /// was 0.47; with the strength read nearest-node instead of interpolated, the ratio
     /// reaches 1300 and this test fails on its first kinked case.
     #[test]
@@ -597,13 +630,6 @@ proptest! {
                 let (xa, xh) = read_points(&b, 0.0, rake);
                 t.x_of(0) + 0.5 * t.cell_size() * node as f64 - if heel { xh } else { xa }
             };
-            // An intact rock or brick the edge is past the centre of, inside its band and
-            // within the force's search window: there `force` jumps at the window's end
-            // (`an_intact_rock_passed_inside_its_band_drops_out_in_one_step`, ignored).
-            // The simulation meets it only when backing toward a rock at depth (advance
-            // captures a rock the edge passes); such states are skipped.
-            let (passed_near, _) = passed_inside_band(s, x, z);
-            prop_assume!(!passed_near && !passed_inside_band(s, x + dx, z + dz).0);
             let a = s.force(&ToolState { tip: [x, z], tip_vel: [vx, vz], rake });
             let f = s.force(&ToolState { tip: [x + dx, z + dz], tip_vel: [vx + dvx, vz + dvz], rake });
             let (xa, xh) = read_points(&b, x, rake);
