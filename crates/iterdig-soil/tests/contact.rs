@@ -611,8 +611,9 @@ proptest! {
     /// 2e6 N/m at 0.2 m/s), the cut's depth stiffness (≤ 2e5 N/m), the strength's change
     /// along x (≤ 2e5 N/m, across compacted cells) and the velocity sensitivity
     /// F/v_reg ≲ 2e6 N·s/m. Over 2·10⁵ cases of this sampling (half with the cut
-    /// resistance mobilised) the largest ratio of change to bound
-    /// was 0.47; with the strength read nearest-node instead of interpolated, the ratio
+    /// resistance mobilised) the largest ratio of change to bound was 0.51 (2026-12-22;
+    /// 0.47 before the inclusion fix, which had to skip the 4 % of cases near a rock the
+    /// edge was past, where the force stepped at the search window's end); with the strength read nearest-node instead of interpolated, the ratio
     /// reaches 1300 and this test fails on its first kinked case.
     #[test]
     fn force_is_continuous(
