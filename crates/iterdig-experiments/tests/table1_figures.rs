@@ -6,15 +6,16 @@
 //!
 //! | cut | VSO min RMS, cm | VSO pass | DLC pass / RMS, cm | ILC pass / RMS, cm |
 //! |---|---|---|---|---|
-//! | A | 13.124–13.745 (sd 0.206) | 8–11 | 7 / 12.067–12.070 (sd 0.0009) | 6 / 12.273–12.278 (sd 0.0017) |
-//! | B | 12.252–12.422 (sd 0.061) | 8–12 | 7 / 11.241–11.244 (sd 0.0013) | 6 / 11.904–11.907 (sd 0.0010) |
-//! | C | 1.502–1.655 (sd 0.058) | 7–12 | 6 / 1.300–1.302 (sd 0.0006) | 9 / 0.836–0.838 (sd 0.0006) |
-//! | D | 1.466–1.607 (sd 0.048) | 7–16 | 6 / 1.242–1.244 (sd 0.0006) | 9 / 0.789–0.790 (sd 0.0004) |
+//! | A | 12.700–13.311 (sd 0.212) | 8–11 | 7 / 11.963–11.968 (sd 0.0019) | 6 / 12.008–12.011 (sd 0.0011) |
+//! | B | 12.323–12.561 (sd 0.087) | 8–12 | 7 / 11.343–11.347 (sd 0.0014) | 6 / 11.469–11.475 (sd 0.0020) |
+//! | C | 1.502–1.646 (sd 0.055) | 8–12 | 6 / 1.276–1.278 (sd 0.0006) | 9 / 0.809–0.811 (sd 0.0007) |
+//! | D | 1.466–1.607 (sd 0.048) | 7–16 | 6 / 1.248–1.250 (sd 0.0005) | 9 / 0.793–0.794 (sd 0.0004) |
 //!
-//! (Measured 2026-12-22 after data/paper was regenerated with the avalanche's projection
-//! step, docs/soil.md §3; `iterdig tune` on the new cut A keeps the shipped settings.)
-//! Half and a quarter of the step (6, 12 substeps) stay inside these ranges (VSO min A
-//! 13.454, B 12.335, C 1.502, D 1.550 at both; DLC and ILC passes unchanged). The RMS bounds are 5 sd
+//! (Measured 2026-12-22 after data/paper was regenerated with the near-side capture of
+//! rocks, bricks and roots, f6cb4d3, docs/soil.md; `iterdig tune` keeps the shipped
+//! settings.) Half and a quarter of the step (6, 12 substeps) stay inside these ranges
+//! or within 0.0006 cm of their edge (VSO min A 13.051, B 12.463, C 1.502, D 1.550 at
+//! both; B DLC 11.343, C ILC 0.809; DLC and ILC passes unchanged). The RMS bounds are 5 sd
 //! around the shipped value (at least 0.005 cm); the DLC and ILC passes are exact
 //! (the same on every stream and step). The VSO's pass, and so the "extra passes"
 //! column, is not a figure: the VSO flattens over the repeated passes and which of
@@ -63,31 +64,31 @@ type Row = (
 const SHIPPED: [Row; 4] = [
     (
         "A",
-        (13.454, 1.04),
+        (13.051, 1.06),
         7,
-        (12.070, 0.005),
-        Some((6, 12.275, 0.009)),
+        (11.964, 0.010),
+        Some((6, 12.009, 0.006)),
     ),
     (
         "B",
-        (12.335, 0.31),
+        (12.463, 0.44),
         7,
-        (11.243, 0.007),
-        Some((6, 11.905, 0.006)),
+        (11.344, 0.008),
+        Some((6, 11.474, 0.010)),
     ),
     (
         "C",
-        (1.502, 0.29),
+        (1.502, 0.28),
         6,
-        (1.301, 0.005),
-        Some((9, 0.836, 0.005)),
+        (1.277, 0.005),
+        Some((9, 0.809, 0.005)),
     ),
     (
         "D",
         (1.550, 0.24),
         6,
-        (1.243, 0.005),
-        Some((9, 0.789, 0.005)),
+        (1.249, 0.005),
+        Some((9, 0.793, 0.005)),
     ),
 ];
 
@@ -125,16 +126,16 @@ fn table1_values() {
 ///
 /// | cut | ct | ILC | DLC | VSO |
 /// |---|---|---|---|---|
-/// | A | 21.492–21.496 (sd 0.0012) | 7.591–7.596 (0.0016) | 10.516–10.519 (0.0010) | 13.340–13.868 (0.206) |
-/// | B | 19.180–19.184 (0.0016) | 6.480–6.485 (0.0019) | 9.685–9.688 (0.0012) | 12.252–12.747 (0.183) |
-/// | C | 0.296–0.298 (0.0009) | 0.172–0.174 (0.0005) | 0.220–0.222 (0.0008) | 1.540–1.922 (0.116) |
-/// | D | 0.298–0.301 (0.0010) | 0.172–0.175 (0.0006) | 0.223–0.224 (0.0004) | 1.466–1.918 (0.135) |
+/// | A | 20.325–20.328 (sd 0.0012) | 7.080–7.087 (0.0023) | 10.069–10.071 (0.0006) | 12.942–13.437 (0.188) |
+/// | B | 19.474–19.476 (0.0009) | 6.600–6.606 (0.0021) | 9.692–9.696 (0.0015) | 12.323–12.897 (0.191) |
+/// | C | 0.296–0.298 (0.0008) | 0.172–0.174 (0.0006) | 0.221–0.223 (0.0009) | 1.540–1.926 (0.117) |
+/// | D | 0.298–0.301 (0.0010) | 0.172–0.175 (0.0007) | 0.223–0.224 (0.0004) | 1.466–1.918 (0.135) |
 ///
-/// (6 and 12 substeps, stream 1: inside these ranges or at their edge.) Bounds 5 sd
-/// around the shipped value, at least 0.005 cm. On pass 1 the VSO is 6.0–15.4 cm ahead
-/// of the others on every stream and at 6 and 12 substeps (29.8–33.5 cm against
-/// 36.2–46.7 cm), bound 3 cm. (Measured 2026-12-22, data/paper of the avalanche's
-/// projection step.)
+/// (6 and 12 substeps, stream 1: inside these ranges or within 0.0002 cm of their
+/// edge.) Bounds 5 sd around the shipped value, at least 0.005 cm. On pass 1 the VSO is
+/// 6.0–15.4 cm ahead of the others on every stream and at 6 and 12 substeps (29.8–33.1
+/// cm against 36.2–46.7 cm), bound 3 cm. (Measured 2026-12-22, data/paper of the
+/// near-side capture of rocks, f6cb4d3.)
 /// (controller, last-pass RMS cm, bound cm).
 type EndValue = (ControllerKind, f64, f64);
 
@@ -144,19 +145,19 @@ fn replay_end_values_and_pass_one() {
         (
             "A",
             [
-                (Ct, 21.493, 0.006),
-                (Ilc, 7.594, 0.008),
-                (Dlc, 10.516, 0.005),
-                (Vso, 13.564, 1.04),
+                (Ct, 20.327, 0.006),
+                (Ilc, 7.083, 0.012),
+                (Dlc, 10.069, 0.005),
+                (Vso, 13.168, 0.95),
             ],
         ),
         (
             "B",
             [
-                (Ct, 19.183, 0.009),
-                (Ilc, 6.485, 0.010),
-                (Dlc, 9.686, 0.006),
-                (Vso, 12.692, 0.92),
+                (Ct, 19.474, 0.005),
+                (Ilc, 6.605, 0.011),
+                (Dlc, 9.692, 0.008),
+                (Vso, 12.769, 0.96),
             ],
         ),
         (
@@ -165,15 +166,15 @@ fn replay_end_values_and_pass_one() {
                 (Ct, 0.298, 0.005),
                 (Ilc, 0.173, 0.005),
                 (Dlc, 0.221, 0.005),
-                (Vso, 1.776, 0.59),
+                (Vso, 1.778, 0.59),
             ],
         ),
         (
             "D",
             [
                 (Ct, 0.301, 0.005),
-                (Ilc, 0.173, 0.005),
-                (Dlc, 0.223, 0.005),
+                (Ilc, 0.174, 0.005),
+                (Dlc, 0.224, 0.005),
                 (Vso, 1.722, 0.68),
             ],
         ),
@@ -189,11 +190,11 @@ fn replay_end_values_and_pass_one() {
             );
         }
         // "In the soft clay of C and D the baseline finishes the cut itself by pass 7–8
-        // (0.3 cm)": ct's pass 8 is 0.314–0.317 (C) and 0.311–0.314 cm (D) over encoder
+        // (0.3 cm)": ct's pass 8 is 0.313–0.316 (C) and 0.311–0.313 cm (D) over encoder
         // streams 1–8 (sd 0.0007, 0.0007 cm; the same at 6 and 12 substeps), pass 7 still
-        // 0.776–0.778 and 0.709–0.710 cm. Bound 5 sd, at least 0.005 cm.
+        // 0.744–0.747 and 0.720–0.722 cm. Bound 5 sd, at least 0.005 cm.
         if let Some(p8) = match cut {
-            "C" => Some((0.315, 0.005)),
+            "C" => Some((0.314, 0.005)),
             "D" => Some((0.313, 0.005)),
             _ => None,
         } {
@@ -211,9 +212,10 @@ fn replay_end_values_and_pass_one() {
 
 /// The VSO's pass in Table I should not depend on the encoder noise stream. It does:
 /// over streams 1–8 its minimum falls on pass 8, 10, 10, 10, 11, 11, 11, 10 of cut A,
-/// and on passes 8–12 (B), 7–12 (C) and 7–16 (D), while its RMS moves by ≤ 0.62 cm.
+/// and on passes 8–12 (B), 8–12 (C) and 7–16 (D), while its RMS moves by ≤ 0.61 cm.
+/// (Measured 2026-12-22 on the data of the near-side capture of rocks, f6cb4d3.)
 #[test]
-#[ignore = "numbers: the VSO minimum's pass is a draw of the encoder noise: cut A 8, 10, 10, 10, 11, 11, 11, 10 over streams 1–8 (sensors.seed), B 8–12, C 7–12, D 7–16, with the RMS within 0.62 cm; the README's VSO pass and DLC/ILC 'extra' columns are not reproducible"]
+#[ignore = "numbers: the VSO minimum's pass is a draw of the encoder noise: cut A 8, 10, 10, 10, 11, 11, 11, 10 over streams 1–8 (sensors.seed), B 8–12, C 8–12, D 7–16, with the RMS within 0.61 cm; the README's VSO pass and DLC/ILC 'extra' columns are not reproducible"]
 fn the_vso_minimum_falls_on_the_same_pass() {
     let base = Context::builtin().unwrap();
     let cuts = paper_cuts();
