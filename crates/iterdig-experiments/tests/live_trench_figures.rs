@@ -20,36 +20,38 @@ use iterdig_experiments::{Context, NoProgress};
 const CM: f64 = 100.0;
 
 /// Live trials (README: "DLC 48.1 → 17.9 cm, VSO 43.0 → 5.8 cm after 8 passes, DLC
-/// with a valve at ±1 on half the samples of every pass"; on the 2026-12-22 physics,
-/// the avalanche's projection step, the shipped stream gives 48.1 → 19.3 and
-/// 43.0 → 5.1 cm): 7 sites, 8 passes, seed 9.
+/// with a valve at ±1 on half the samples of every pass"; on the 2026-12-22 physics
+/// of f6cb4d3, rocks captured from the near side only, the shipped stream gives
+/// 48.16 → 18.69 and 43.05 → 5.23 cm): 7 sites, 8 passes, seed 9.
 ///
 /// Measured spread (mean over the 7 sites, cm; encoder streams 1–8 | 6 substeps, stream
-/// 1 | 12 substeps), re-measured 2026-12-22 with the release binary of eecb5f8:
+/// 1 | 12 substeps), re-measured 2026-12-22 with the release binary of f6cb4d3:
 ///
 /// | figure | shipped | streams 1–8 | h/2 | h/4 |
 /// |---|---|---|---|---|
-/// | DLC pass 1 | 48.10 | 48.10–48.28 (sd 0.068) | 48.84 | 48.74 |
-/// | DLC pass 8 | 19.33 | 19.10–22.17 (sd 1.06) | 27.48 | 27.73 |
-/// | VSO pass 1 | 43.01 | 42.23–43.04 (sd 0.33) | 42.98 | 42.90 |
-/// | VSO pass 8 | 5.11 | 5.11–7.10 (sd 0.62) | 5.68 | 5.42 |
-/// | DLC clamped, mean of passes | 0.535 | 0.535–0.544 (sd 0.0026) | 0.550 | 0.550 |
-/// | DLC clamped, per pass | 0.445–0.593 | 0.445–0.598 | 0.492–0.600 | 0.490–0.601 |
+/// | DLC pass 1 | 48.16 | 48.10–48.31 (sd 0.069) | 48.80 | 48.67 |
+/// | DLC pass 8 | 18.69 | 18.69–22.69 (sd 1.27) | 27.77 | 28.07 |
+/// | VSO pass 1 | 43.05 | 42.26–43.10 (sd 0.34) | 42.96 | 42.89 |
+/// | VSO pass 8 | 5.23 | 5.23–7.30 (sd 0.61) | 6.30 | 6.25 |
+/// | DLC clamped, mean of passes | 0.541 | 0.540–0.544 (sd 0.0011) | 0.551 | 0.551 |
+/// | DLC clamped, per pass | 0.492–0.591 | 0.487–0.603 | 0.492–0.599 | 0.491–0.602 |
 ///
-/// (On the physics before, the shipped values were 48.10, 17.91, 43.01, 5.81 and
-/// 0.535, DLC pass 8's sd 1.21 and VSO pass 8's 0.34.) The bounds are 4 sd of the
-/// encoder-noise spread around the shipped value, reset by that rule on the new spread:
-/// DLC pass 8 ±4.3 cm (was ±4.9), VSO pass 8 ±2.5 cm (was ±1.4: its spread grew to
-/// sd 0.62, and the shipped stream is now the lowest of the eight); the others keep
-/// theirs (±0.3, ±1.4, ±0.011). A change that moves a figure by more than the noise
-/// fails. Every pass's clamped share in 0.40–0.64 (measured 0.445–0.601 over streams
-/// and steps; the shipped stream's pass 8 is the lowest). The claim itself, the VSO far
-/// ahead of DLC after 8 passes, holds on every stream (gap 12.9–16.1 cm, sd 0.94),
-/// bound 10 cm; at h/2 and h/4 it is 21.8 and 22.3 cm, over site seeds 1–4 14.7–17.4 cm.
-/// The step size moves DLC's pass 8 by +8.1 cm (h/2) and +8.4 cm (h/4), 8 sd of the
-/// noise, and its pass 1 by +0.7 cm: those figures hold at the shipped 3 substeps only
-/// (docs/testing.md). Site seeds 1–4: DLC 46.7–47.8 → 21.1–23.5 cm, VSO 41.2–41.7 →
-/// 5.8–6.5 cm, clamped mean 0.584–0.590.
+/// (On the avalanche's projection step before it, eecb5f8, the shipped values were
+/// 48.10, 19.33, 43.01, 5.11 and 0.535, with sd 0.068, 1.06, 0.33, 0.62 and 0.0026.)
+/// The bounds are 4 sd of the encoder-noise spread around the shipped value, reset by
+/// that rule on the new spread: DLC pass 1 ±0.3 cm (4 sd 0.28), DLC pass 8 ±5.1 cm
+/// (5.09; was ±4.3), VSO pass 1 ±1.4 cm (1.35), VSO pass 8 ±2.5 cm (2.43), clamped mean
+/// ±0.005 (0.0044; was ±0.011). The shipped stream is the lowest of the eight for DLC's
+/// and VSO's pass 8. A change that moves a figure by more than the noise fails. Every
+/// pass's clamped share in 0.40–0.64 (measured 0.487–0.603 over streams and steps; the
+/// shipped stream's pass 1 is its lowest). The claim itself, the VSO far ahead of DLC
+/// after 8 passes, holds on every stream (gap 13.5–16.4 cm, sd 1.15; the shipped stream
+/// the smallest), bound 10 cm; at h/2 and h/4 it is 21.5 and 21.8 cm, over site seeds
+/// 1–4 13.5–15.4 cm. The step size moves DLC's pass 8 by +9.1 cm (h/2) and +9.4 cm
+/// (h/4), 7 sd of the noise, its pass 1 by +0.6 / +0.5 cm and the clamped mean by
+/// +0.010 (9 sd): those figures hold at the shipped 3 substeps only (docs/testing.md).
+/// Site seeds 1–4: DLC 46.7–47.1 → 21.0–21.8 cm, VSO 41.2–41.5 → 6.4–7.7 cm, clamped
+/// mean 0.580–0.584 (per pass 0.502–0.637).
 #[test]
 fn live_trial_figures() {
     let ctx = Context::builtin().unwrap();
@@ -61,22 +63,22 @@ fn live_trial_figures() {
         ("dlc", "vso")
     );
     let near = |what: &str, got: f64, want: f64, tol: f64| {
-        println!("{what}: {got:.3} (README {want}, bound ±{tol})");
+        println!("{what}: {got:.3} (shipped {want}, bound ±{tol})");
         assert!(
             (got - want).abs() <= tol,
             "{what}: {got} not within {tol} of {want}"
         );
     };
-    near("DLC pass 1, cm", dlc.mean_rms_m[0] * CM, 48.1, 0.3);
-    near("DLC pass 8, cm", dlc.mean_rms_m[7] * CM, 19.33, 4.3);
-    near("VSO pass 1, cm", vso.mean_rms_m[0] * CM, 43.0, 1.4);
-    near("VSO pass 8, cm", vso.mean_rms_m[7] * CM, 5.11, 2.5);
+    near("DLC pass 1, cm", dlc.mean_rms_m[0] * CM, 48.16, 0.3);
+    near("DLC pass 8, cm", dlc.mean_rms_m[7] * CM, 18.69, 5.1);
+    near("VSO pass 1, cm", vso.mean_rms_m[0] * CM, 43.05, 1.4);
+    near("VSO pass 8, cm", vso.mean_rms_m[7] * CM, 5.23, 2.5);
     let c = &dlc.clamped_fraction;
     near(
         "DLC clamped fraction, mean of passes",
         c.iter().sum::<f64>() / c.len() as f64,
-        0.535,
-        0.011,
+        0.541,
+        0.005,
     );
     for (p, f) in c.iter().enumerate() {
         assert!((0.40..=0.64).contains(f), "DLC pass {}: clamped {f}", p + 1);
@@ -88,36 +90,36 @@ fn live_trial_figures() {
 /// Live trials at a target depth the arm can cut (README: "at a target depth of
 /// 0.2–0.3 m DLC ends ahead, 1.1–1.6 cm against 2.6–2.9 cm"; docs/benchmark.md §6,
 /// `path.depth` of the machine file changed, the same 7 sites, 8 passes). Measured at
-/// pass 8 (cm; encoder streams 1–8, re-measured 2026-12-22 on the avalanche's
-/// projection step with the release binary of eecb5f8):
+/// pass 8 (cm; encoder streams 1–8, re-measured 2026-12-22 on f6cb4d3, rocks captured
+/// from the near side only, with its release binary):
 ///
 /// | depth | DLC | VSO | VSO − DLC |
 /// |---|---|---|---|
-/// | 0.20 m | 1.035–1.111 (sd 0.029) | 2.620–3.054 (sd 0.163) | 1.58–1.95 |
-/// | 0.30 m | 1.534–1.592 (sd 0.017) | 2.355–2.671 (sd 0.108) | 0.76–1.11 |
+/// | 0.20 m | 1.036–1.103 (sd 0.025) | 2.622–3.070 (sd 0.167) | 1.57–1.97 |
+/// | 0.30 m | 1.523–1.592 (sd 0.022) | 2.386–2.652 (sd 0.103) | 0.79–1.13 |
 ///
-/// Bounds 5 sd around the shipped stream's value (1.062 and 2.901 cm at 0.20 m, 1.565
-/// and 2.498 cm at 0.30 m), reset by that rule on the new spread: 0.15, 0.82, 0.09 and
-/// 0.55 cm (were 0.13, 0.77, 0.08 and 0.64 around 1.077, 2.885, 1.562, 2.569, measured
-/// before the projection step: sd 0.026, 0.153, 0.015, 0.128). DLC ahead by > 0.3 cm
-/// (the smallest gap measured is 0.76 cm, at 0.30 m). The step size (stream 1; 6 and 12
-/// substeps instead of 3, i.e. h/2 and h/4; `iterdig live --config`):
+/// Bounds 5 sd around the shipped stream's value (1.058 and 2.898 cm at 0.20 m, 1.578
+/// and 2.487 cm at 0.30 m), reset by that rule on the new spread: 0.13, 0.84, 0.11 and
+/// 0.52 cm (were 0.15, 0.82, 0.09 and 0.55 around 1.062, 2.901, 1.565, 2.498 on the
+/// projection step before it, eecb5f8: sd 0.029, 0.163, 0.017, 0.108). DLC ahead by
+/// > 0.3 cm (the smallest gap measured is 0.75 cm, at 0.30 m and h/2). The step size
+/// (stream 1; 6 and 12 substeps instead of 3, i.e. h/2 and h/4; `iterdig live --config`):
 ///
 /// | depth | DLC h, h/2, h/4 | VSO h, h/2, h/4 | VSO − DLC |
 /// |---|---|---|---|
-/// | 0.20 m | 1.062, 1.056, 1.081 | 2.901, 2.950, 2.803 | 1.72–1.89 |
-/// | 0.30 m | 1.565, 1.588, 1.646 | 2.498, 2.418, 2.568 | 0.83–0.93 |
+/// | 0.20 m | 1.058, 1.042, 1.076 | 2.898, 2.955, 2.792 | 1.72–1.91 |
+/// | 0.30 m | 1.578, 1.575, 1.652 | 2.487, 2.322, 2.520 | 0.75–0.91 |
 ///
-/// Every figure stays inside its bound; the closest is DLC at 0.30 m and h/4, 0.081 cm
-/// off (4.9 sd of the stream spread, the bound 0.09 cm). "DLC ahead" holds at every
-/// step (smallest gap 0.83 cm).
+/// Every figure stays inside its bound; the closest is DLC at 0.30 m and h/4, 0.074 cm
+/// off (3.4 sd of the stream spread, the bound 0.11 cm). "DLC ahead" holds at every
+/// step (smallest gap 0.75 cm).
 #[test]
 fn live_trial_figures_at_a_cuttable_depth() {
     let base = Context::builtin().unwrap();
     let soil = load_soil("sandy-clay-loam").unwrap();
     for (depth, dlc_cm, vso_cm) in [
-        (0.20, (1.062, 0.15), (2.901, 0.82)),
-        (0.30, (1.565, 0.09), (2.498, 0.55)),
+        (0.20, (1.058, 0.13), (2.898, 0.84)),
+        (0.30, (1.578, 0.11), (2.487, 0.52)),
     ] {
         let mut cfg = base.cfg.clone();
         cfg.path.depth = depth;
@@ -141,26 +143,30 @@ fn live_trial_figures_at_a_cuttable_depth() {
 }
 
 /// The DLC trench (README: "7 cuts, 58 passes, final profile RMS 7.8 cm, max 9.7 cm
-/// above"; on the 2026-12-22 physics, the avalanche's projection step: 7 cuts, 57
-/// passes, 7.73 cm, 8.5 cm above), 4 m × 0.8 m, seed 5.
+/// above"; on the 2026-12-22 physics of f6cb4d3, rocks captured from the near side
+/// only: 7 cuts, 60 passes, 7.71 cm, 7.1 cm above), 4 m × 0.8 m, seed 5.
 ///
-/// Measured spread (re-measured 2026-12-22 with the release binary of eecb5f8; before
-/// the projection step the shipped run gave 58 passes, 7.80 cm and 9.7 cm, and before
-/// the converged avalanche the profile RMS was 7.2–45.5 cm over the same streams):
+/// Measured spread (re-measured 2026-12-22 with the release binary of f6cb4d3; on the
+/// projection step before it, eecb5f8, the shipped run gave 57 passes, 7.73 cm and
+/// 8.5 cm, before the projection step 58 passes, 7.80 cm and 9.7 cm, and before the
+/// converged avalanche the profile RMS was 7.2–45.5 cm over the same streams):
 ///
 /// | figure | shipped | streams 1–8 | h/2 (streams 1–3) | h/4 | seeds 1–12 |
 /// |---|---|---|---|---|---|
 /// | cuts | 7 | 7 | 7 | 7 | 7 |
-/// | passes in all | 57 | 57–64 | 62–65 | 59 | 56–64 |
-/// | final profile RMS, cm | 7.73 | 7.54–7.73 (sd 0.057) | 7.96–8.13 | 7.88 | 7.44–8.03 |
-/// | max above the desired floor, cm | 8.5 | 8.5–13.7 | 21.3–22.3 | 21.3 | 1.9–14.4 |
+/// | passes in all | 60 | 58–63 | 65–68 | 63 | 55–65 |
+/// | final profile RMS, cm | 7.71 | 7.58–7.71 (sd 0.043) | 8.09–8.15 | 8.40 | 7.49–7.82 |
+/// | max above the desired floor, cm | 7.1 | 7.1–15.2 | 23.9–27.2 | 30.8 | 4.6–14.4 |
 ///
-/// Bounds: 7 cuts exactly; passes 54–67 (56–65 measured on every stream, step and
-/// site, ± 2 as before: reset by that rule from 55–65, which the measured 56–65 no
-/// longer leaves 2 passes inside); profile RMS 7.73 ± 0.5 cm (every stream, step and
-/// site measured lies within 7.44–8.13 cm); max above ≤ 30 cm (largest measured
-/// 22.3 cm, at h/2; the max is a single cell and moves with the step). The profile also
-/// stays below 0.8 of the untouched ground's RMS (printed).
+/// Bounds: 7 cuts exactly; passes 53–70 (55–68 measured on every stream, step and
+/// site, ± 2 as before: reset by that rule from 54–67, which the measured 55–68 no
+/// longer leaves 2 passes inside); profile RMS 7.71 ± 0.5 cm (every stream, h/2 run
+/// and site measured lies within 7.49–8.15 cm; h/4 gives 8.40 cm, 0.69 cm off: the
+/// bound is not widened for it, the figure holds at the shipped 3 substeps and at h/2
+/// only); max above ≤ 30 cm (largest measured on streams, h/2 and sites 27.2 cm, at
+/// h/2; h/4 gives 30.8 cm, beyond the bound, which is not widened for it: the max is a
+/// single cell and moves with the step). The profile also stays below 0.8 of the
+/// untouched ground's RMS (printed).
 #[test]
 fn trench_figures_that_hold() {
     let ctx = Context::builtin().unwrap();
@@ -174,9 +180,9 @@ fn trench_figures_that_hold() {
         r.final_profile_max_above_m * CM
     );
     assert_eq!(r.passes.len(), 7);
-    assert!((54..=67).contains(&total), "{total} passes");
+    assert!((53..=70).contains(&total), "{total} passes");
     assert!(
-        (r.final_profile_rms_m * CM - 7.73).abs() <= 0.5,
+        (r.final_profile_rms_m * CM - 7.71).abs() <= 0.5,
         "{}",
         r.final_profile_rms_m
     );
@@ -198,11 +204,12 @@ fn trench_figures_that_hold() {
     assert!(r.final_profile_rms_m < 0.8 * untouched, "{untouched}");
 }
 
-/// The README's profile RMS (7.8 cm; 7.73 cm on the 2026-12-22 physics): it does not
-/// depend on which encoder noise stream the trench draws. Streams 1–4 give 7.73, 7.61,
-/// 7.59, 7.59 cm (7.54–7.73 over 1–8; before the projection step 7.80, 7.63, 7.74,
-/// 7.60; before the converged avalanche 7.2, 9.4, 28.5, 40.4 cm); bound: a range of
-/// 0.5 cm over streams 1–4 (measured 0.14 cm; 0.69 cm over streams, steps and sites).
+/// The README's profile RMS (7.8 cm; 7.71 cm on the 2026-12-22 physics of f6cb4d3): it
+/// does not depend on which encoder noise stream the trench draws. Streams 1–4 give
+/// 7.71, 7.61, 7.60, 7.64 cm (7.58–7.71 over 1–8; on eecb5f8 7.73, 7.61, 7.59, 7.59;
+/// before the projection step 7.80, 7.63, 7.74, 7.60; before the converged avalanche
+/// 7.2, 9.4, 28.5, 40.4 cm); bound: a range of 0.5 cm over streams 1–4 (measured
+/// 0.11 cm; 0.92 cm over streams, steps and sites, 7.49–8.40 cm).
 #[test]
 fn the_trench_profile_figure_is_reproducible() {
     let base = Context::builtin().unwrap();
