@@ -20,39 +20,39 @@
 //!
 //! Measured (shipped settings; cm except ‖Δd‖), with the spread over encoder streams
 //! 1–8 (`sensors.seed`, shipped 1) and at 6 and 12 substeps (stream 1), on the data
-//! regenerated 2026-12-22 with the avalanche's projection step (cuts A and B moved, the
-//! clay cuts C and D by ≤ 0.04 cm):
+//! regenerated 2026-12-22 with the near-side capture of rocks (f6cb4d3; every cut
+//! moved, D by ≤ 0.05 cm on the rows below, C 4's rise by 0.48 cm, B 8's by 1.69 cm):
 //!
 //! | cut, pass | ‖Δd‖ | T·Δd | ILC k → k+1 (rise) | (7) predicts | DLC rise | ILC at ±1 |
 //! |---|---|---|---|---|---|---|
 //! | A 2 | 0.182 | 7.75 | 46.65 → 24.43 (−22.22) | 27.05 | −25.67 | 53 % |
-//! | A 4 | 0.054 | 3.60 | 20.01 → 20.37 (+0.36–0.37) | 19.66 | −0.06 | 52 % |
-//! | A 8 | **0.230** | 5.34 | 11.22 → 19.45 (+8.23–8.24) | 10.82 | −2.53 | 45 % |
-//! | B 4 | 0.071 | 4.00 | 19.20 → 20.33 (+1.12–1.13) | 19.25 | −0.06 | 52 % |
-//! | B 7 | 0.094 | 2.70 | 11.90 → 12.27 (+0.36–0.37) | 11.17 | −2.89 | 49 % |
-//! | B 8 | **0.276** | 6.56 | 12.27 → 18.93 (+6.66) | 12.58 | −2.20 | 43 % |
-//! | C 3 | **0.317** | 6.02 | 9.85 → 8.86 (−0.98–0.99) | 6.03 | −3.49 | 23 % |
-//! | C 4 | 0.233 | 4.69 | 8.86 → 12.74 (+3.88) | 7.99 | −1.07 | 11 % |
-//! | D 3 | **0.312** | 6.05 | 9.49 → 8.25 (−1.24) | 5.66 | −2.83 | 22 % |
-//! | D 4 | 0.236 | 4.75 | 8.25 → 12.25 (+4.00) | 7.79 | −0.93 | 10 % |
+//! | A 4 | 0.054 | 3.60 | 20.01 → 20.01 (−0.00–+0.01) | 19.65 | −0.37 | 52 % |
+//! | A 8 | **0.273** | 6.29 | 11.08 → 19.48 (+8.40–8.41) | 11.35 | −2.60 | 45 % |
+//! | B 4 | 0.056 | 3.71 | 19.06 → 19.13 (+0.07–0.08) | 18.96 | −0.47 | 51 % |
+//! | B 8 | **0.282** | 6.59 | 10.12 → 18.47 (+8.35–8.36) | 11.16 | −2.23 | 44 % |
+//! | C 3 | **0.317** | 5.98 | 9.23 → 9.03 (−0.20–0.21) | 5.76 | −3.05 | 23 % |
+//! | C 4 | 0.227 | 4.56 | 9.03 → 12.43 (+3.40) | 8.06 | −1.10 | 10 % |
+//! | D 3 | **0.312** | 6.03 | 9.45 → 8.22 (−1.23) | 5.63 | −2.79 | 23 % |
+//! | D 4 | 0.236 | 4.73 | 8.22 → 12.22 (+4.00) | 7.76 | −0.94 | 10 % |
 //!
-//! (bold: the largest ‖Δd‖ of the cut; on every pass not listed the ILC falls.) Over
-//! the streams every figure moves by ≤ 0.012 cm (sd of a per-pass rise ≤ 0.0040 cm, of
-//! (7)'s prediction ≤ 0.0027 cm), at 6 and 12 substeps by ≤ 0.002 cm. (Before the
-//! projection step A 8 rose by 8.62 cm, B 8 by 2.52, A 4 by 1.02 with DLC rising
-//! 0.32 cm there, and (7) predicted a fall on every rising pass.)
+//! (bold: the largest ‖Δd‖ of the cut; A 4 stays within 0.01 cm, not a rise; on every
+//! pass not listed the ILC falls.) Over the streams every figure moves by ≤ 0.011 cm
+//! (sd of a per-pass rise ≤ 0.0034 cm, of (7)'s prediction ≤ 0.0025 cm), at 6 and 12
+//! substeps by ≤ 0.002 cm. (Before the near-side capture the ILC also rose on A 4
+//! (+0.36) and B 7 (+0.37 cm), B 8 by 6.66 and C 4 by 3.88 cm, and (7) predicted a
+//! fall on five of the seven rising passes.)
 //!
 //! What holds: where no command of the learner is at ±1 (C passes 6–11, D 6–13, the
-//! last of each the repeated pass) (7) predicts the pass to 0.0110 cm (ILC) and
-//! 0.0042 cm (DLC) while the disturbance term moves it by up to 0.9 cm; the ILC rises
+//! last of each the repeated pass) (7) predicts the pass to 0.0098 cm (ILC) and
+//! 0.0028 cm (DLC) while the disturbance term moves it by up to 0.9 cm; the ILC rises
 //! on A and B on the pass where the data change most (8); DLC rises less than the ILC
 //! on every pass where the ILC rises, and falls on all of them. What does not: the ILC
 //! does not overshoot *only* where the disturbance changes most (it rises on pass 4 of
-//! A and B, their smallest change; on C and D it falls on pass 3, the largest change,
-//! and rises on pass 4, the third largest; in the output space, T·Δd, the largest
-//! change is pass 2 of every cut, where every learner falls by 22–31 cm), and the size
-//! of no overshoot is (7)'s linear prediction: it lies 0.71–8.63 cm below every rising
-//! pass, and predicts a fall on five of the seven (the two ignored tests, with these
+//! B, its smallest change; on C and D it falls on pass 3, the largest change, and rises
+//! on pass 4, the third largest; in the output space, T·Δd, the largest change is pass
+//! 2 of every cut, where every learner falls by 22–31 cm), and the size of no
+//! overshoot is (7)'s linear prediction: it lies 0.17–8.14 cm below every rising pass,
+//! and predicts a fall on three of the five (the two ignored tests, with these
 //! numbers).
 
 mod common;
@@ -69,15 +69,17 @@ use std::sync::OnceLock;
 const CM: f64 = 100.0;
 
 /// A per-pass RMS "rises" when it grows by more than this, m: 0.02 cm, 5 sd of a
-/// rise's spread over encoder streams 1–8 (sd ≤ 0.0040 cm, 0.0036 cm before the
-/// projection step; the smallest rise measured is A pass 4 and B pass 7, 0.36 cm, the
-/// smallest fall D pass 13, −0.014 cm).
+/// rise's spread over encoder streams 1–8 rounded up to whole 0.01 cm (sd ≤ 0.0034 cm,
+/// 0.0040 cm before the near-side capture; 5 sd is 0.017 cm). The smallest rise
+/// measured is B pass 4, 0.071–0.080 cm; the nearest to the bound is A pass 4,
+/// −0.0015 to +0.0070 cm over streams 1–8 and h/2, h/4 (no rise).
 const RISE_M: f64 = 0.02 / CM;
 
 /// (7)'s prediction within this of the pass, m, where no command is at ±1: 0.02 cm.
-/// Measured ≤ 0.0110 cm (ILC, C pass 6) and ≤ 0.0042 cm (DLC, C pass 6) over encoder
-/// streams 1–8, 0.0101 / 0.0023 cm at 6 and 12 substeps; sd ≤ 0.0010 cm: the largest
-/// + 6 sd is 0.017 cm, rounded up to whole 0.01 cm as before (0.0116 + 6 × 0.0013 cm then).
+/// Measured ≤ 0.0098 cm (ILC, C pass 6) and ≤ 0.0028 cm (DLC, D pass 6) over encoder
+/// streams 1–8, 0.0098 / 0.0022 cm at 6 and 12 substeps; sd ≤ 0.0009 cm: the largest
+/// + 6 sd is 0.015 cm, rounded up to whole 0.01 cm as before (0.0110 + 6 × 0.0010 cm
+/// then).
 const SUPERPOSITION_M: f64 = 0.02 / CM;
 
 /// One learner on pass k+1 (`pass`), m.
@@ -256,7 +258,7 @@ fn ilc_rises(c: &Cut) -> Vec<usize> {
 /// (7) term by term: where the learner sends no command at ±1 (in the pass and in its
 /// d_k-repeated twin), its pass is the learning term plus the loop's response to the
 /// change of the disturbance, to 0.02 cm. Not a tautology: the disturbance term moves
-/// these passes by up to 0.9 cm (C pass 6: ILC 4.54 repeated, 5.44 replayed), and the
+/// these passes by up to 0.9 cm (C pass 6: ILC 4.39 repeated, 5.27 replayed), and the
 /// clay cuts give 3 such passes per learner where it moves them by > 0.1 cm.
 #[test]
 fn the_disturbance_term_of_7_adds_where_no_command_is_at_the_clamp() {
@@ -303,9 +305,10 @@ fn the_disturbance_term_of_7_adds_where_no_command_is_at_the_clamp() {
 }
 
 /// On A and B the ILC rises on the pass where the recorded disturbance changes most
-/// (pass 8, ‖Δd‖ 0.230 / 0.276 against ≤ 0.191 on any other pass), by 8.23 / 6.66 cm
-/// (spread ≤ 0.01 cm), on A its largest rise; on the repeated pass (Δd = 0) it does not
-/// rise on any cut (it falls by 9.52–9.53, 9.83, 0.18, 0.014–0.018 cm).
+/// (pass 8, ‖Δd‖ 0.273 / 0.282 against ≤ 0.191 on any other pass), by 8.40–8.41 /
+/// 8.35–8.36 cm (spread over streams 1–8 and h/2, h/4), on A its largest rise; on the
+/// repeated pass (Δd = 0) it does not rise on any cut (it falls by 9.76–9.77,
+/// 9.42–9.43, 0.17, 0.014–0.018 cm).
 #[test]
 fn on_a_and_b_the_ilc_rises_where_the_disturbance_changes_most() {
     for name in ["A", "B"] {
@@ -334,9 +337,9 @@ fn on_a_and_b_the_ilc_rises_where_the_disturbance_changes_most() {
 }
 
 /// "DLC rises less": on every pass where the ILC rises, DLC's rise is smaller by more
-/// than 0.02 cm (5 sd; DLC falls on all seven, measured margin 0.41–0.43 cm on A pass 4,
-/// where DLC falls 0.06 cm, and 1.18–10.77 cm elsewhere, over streams 1–8, h/2 and h/4;
-/// before the projection step DLC rose 0.32 cm on A pass 4, margin 0.70 cm).
+/// than 0.02 cm (the rise bound; DLC falls on all five, measured margin 0.54–0.55 cm on
+/// B pass 4, where DLC falls 0.47 cm, and 4.50–11.01 cm elsewhere, over streams 1–8,
+/// h/2 and h/4; before the near-side capture the smallest was 0.41–0.43 cm, A pass 4).
 #[test]
 fn the_dlc_rises_less_where_the_ilc_rises() {
     each_ilc_rise(|c, p| {
@@ -358,7 +361,9 @@ fn the_dlc_rises_less_where_the_ilc_rises() {
     });
 }
 
-/// Runs `check` on every pass where the ILC rises, and asserts there are the 7 measured.
+/// Runs `check` on every pass where the ILC rises, and asserts there are the 5 measured
+/// (the same 5 on every stream 1–8 and at h/2, h/4; 7 before the near-side capture,
+/// with A 4 and B 7).
 fn each_ilc_rise(check: impl Fn(&Cut, &PassRow)) {
     let mut checked = 0;
     for c in cuts() {
@@ -367,13 +372,13 @@ fn each_ilc_rise(check: impl Fn(&Cut, &PassRow)) {
             checked += 1;
         }
     }
-    assert_eq!(checked, 7, "the ILC rises on A 4, 8, B 4, 7, 8, C 4, D 4");
+    assert_eq!(checked, 5, "the ILC rises on A 8, B 4, 8, C 4, D 4");
 }
 
 /// README: on C and D the ILC overshoots "one pass after" the largest change of d. The
-/// largest ‖Δd‖ is pass 3 on both (0.317 / 0.312 against 0.313 / 0.273 on pass 2, the
-/// next largest; read off the dataset, no spread), where the ILC falls (−0.98 /
-/// −1.24 cm); it rises on pass 4 (+3.88 / +4.00 cm); spread ≤ 0.01 cm over encoder
+/// largest ‖Δd‖ is pass 3 on both (0.317 / 0.312 against 0.307 / 0.269 on pass 2, the
+/// next largest; read off the dataset, no spread), where the ILC falls (−0.20–0.21 /
+/// −1.23 cm); it rises on pass 4 (+3.40 / +4.00 cm); spread ≤ 0.01 cm over encoder
 /// streams 1–8 and h/2, h/4.
 #[test]
 fn on_c_and_d_the_ilc_rises_one_pass_after_the_largest_change() {
@@ -395,8 +400,9 @@ fn on_c_and_d_the_ilc_rises_one_pass_after_the_largest_change() {
 /// README: the ILC overshoots "by more than the linear disturbance term of (7)
 /// predicts": on every pass where it rises, the replayed pass lies above (7)'s
 /// prediction by more than the bound (7) meets where no command is at ±1. Smallest
-/// margin A pass 4 (20.37 against 19.66 cm, 0.71 cm), largest A pass 8 (8.63 cm);
-/// spread ≤ 0.01 cm over encoder streams 1–8 and h/2, h/4 (the ignored
+/// margin B pass 4 (19.13 against 18.96 cm, 0.17–0.18 cm; 0.71 cm on A pass 4 before
+/// the near-side capture), largest A pass 8 (8.13–8.14 cm); spread ≤ 0.01 cm over
+/// encoder streams 1–8 and h/2, h/4 (the ignored
 /// `the_overshoot_is_the_size_7_predicts` lists every pass).
 #[test]
 fn where_the_ilc_rises_it_rises_above_what_7_predicts() {
@@ -415,7 +421,7 @@ fn where_the_ilc_rises_it_rises_above_what_7_predicts() {
 /// The claim as stated: the ILC's RMS rises on the pass where the recorded disturbance
 /// changes most, and on no other.
 #[test]
-#[ignore = "numbers: the ILC rises on A passes 4, 8 (+0.36, +8.23 cm), B 4, 7, 8 (+1.13, +0.37, +6.66), C 4 (+3.88), D 4 (+4.00); the largest ‖d_{k+1} − d_k‖ is on A, B pass 8 (0.230, 0.276) but on C, D pass 3 (0.317, 0.312), where the ILC falls (−0.98, −1.24 cm); A, B pass 4 is their smallest change (0.054, 0.071). Through T the largest change is pass 2 of every cut (6.1–7.9 cm), where the ILC falls 22–30 cm. Spread over streams 1–8 and h/2, h/4 ≤ 0.012 cm"]
+#[ignore = "numbers: the ILC rises on A pass 8 (+8.40 cm), B 4, 8 (+0.07, +8.35), C 4 (+3.40), D 4 (+4.00); the largest ‖d_{k+1} − d_k‖ is on A, B pass 8 (0.273, 0.282), so A holds, but on C, D pass 3 (0.317, 0.312), where the ILC falls (−0.20, −1.23 cm); B pass 4 is B's smallest change (0.056). Through T the largest change is pass 2 of every cut (6.1–7.9 cm), where the ILC falls 22–30 cm. Spread over streams 1–8 and h/2, h/4 ≤ 0.011 cm"]
 fn the_ilc_rises_only_where_the_disturbance_changes_most() {
     for c in cuts() {
         assert_eq!(ilc_rises(c), [largest_change(c)], "cut {}", c.name);
@@ -425,7 +431,7 @@ fn the_ilc_rises_only_where_the_disturbance_changes_most() {
 /// "As (10) predicts": the size of each overshoot is (7)'s prediction (the same bound
 /// as where no command is at ±1).
 #[test]
-#[ignore = "numbers: (7) lies 0.71–8.63 cm below every pass where the ILC rises, and predicts a fall on five of the seven: A 4 19.66 cm (replay 20.37, previous 20.01), A 8 10.82 (19.45, 11.22), B 4 19.25 (20.33, 19.20), B 7 11.17 (12.27, 11.90), B 8 12.58 (18.93, 12.27), C 4 7.99 (12.74, 8.86), D 4 7.79 (12.25, 8.25); the ILC has commands at ±1 on 10–52 % of the samples of these passes; spread ≤ 0.012 cm over streams 1–8 and h/2, h/4"]
+#[ignore = "numbers: (7) lies 0.17–8.14 cm below every pass where the ILC rises, and predicts a fall on three of the five: A 8 11.35 cm (replay 19.48, previous 11.08), B 4 18.96 (19.13, 19.06), B 8 11.16 (18.47, 10.12), C 4 8.06 (12.43, 9.03), D 4 7.76 (12.22, 8.22); the ILC has commands at ±1 on 10–51 % of the samples of these passes; spread ≤ 0.011 cm over streams 1–8 and h/2, h/4"]
 fn the_overshoot_is_the_size_7_predicts() {
     for c in cuts() {
         for p in c.rows.iter().filter(|p| p.ilc.rise > RISE_M) {
