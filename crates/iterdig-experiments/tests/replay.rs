@@ -97,16 +97,16 @@ fn ct_does_not_learn() {
 
 /// (b) Under the repeated disturbance DLC settles within one pass: passes M+2.. have the
 /// RMS of pass M+1 within 0.5 mm. Measured on the data regenerated 2026-12-22 with the
-/// avalanche's projection step (release binary of eecb5f8, `iterdig replay
+/// rock capture from the near side (release binary of f6cb4d3, `iterdig replay
 /// --controllers dlc,ilc --repeat 30 --config F`, F = configs/pc05.toml with
 /// `sensors.seed` = 1..=8 and `simulation.substeps` = 3, 6, 12): max |RMS_k − RMS_{M+1}|
-/// over passes M+2..M+4 is A 0.003–0.045, B 0.008–0.051, C 0.004–0.019, D 0.004–0.019 mm
-/// over all 24 runs per cut; over the 30 repeats the DLC spans ≤ 0.063 mm (A, B). The
-/// bound is 7.9× the largest of these (4.6× on the data before, where B spanned
-/// 0.111 mm). Where the ILC is still converging it moves far more there (A 25.8, B
-/// 28.7–28.8 mm in the same runs); on C and D it has converged too (0.87–0.90,
-/// 0.04–0.09 mm), so the bound does not tell the two apart there. A drift under longer
-/// repeats is `repeat_edges.rs`'s.
+/// over passes M+2..M+4 is A 0.008–0.032, B 0.036–0.078, C 0.004–0.023, D 0.004–0.020 mm
+/// over all 24 runs per cut; over the 30 repeats the DLC spans ≤ 0.091 mm (B). The
+/// bound is 5.5× the largest of these (7.9× on the avalanche's projection step, where
+/// A and B spanned 0.063 mm; 4.6× before it, B 0.111 mm). Where the ILC is still
+/// converging it moves far more there (A 28.6, B 26.8 mm in the same runs); on C and D
+/// it has converged too (0.82–0.85, 0.04–0.09 mm), so the bound does not tell the two
+/// apart there. A drift under longer repeats is `repeat_edges.rs`'s.
 /// (Before issue 8 §3–4 the DLC drifted by up to 6 mm within these passes and the bound
 /// was 1 cm.)
 #[test]
@@ -139,13 +139,14 @@ fn dlc_settles_within_one_pass_of_a_repeated_disturbance() {
 /// since data/paper was regenerated with the converged avalanche and the settings
 /// retuned (it did not before: the ILC with D = 1.6 ended at 7.70 / 7.90 cm on C / D
 /// against a VSO minimum of 4.33 / 4.34 cm). Measured over encoder streams 1–8 on the
-/// data regenerated 2026-12-22 (the avalanche's projection step), last pass against the
-/// VSO minimum (cm): A ILC 7.591–7.596, DLC 10.516–10.519 vs 13.124–13.745; B
-/// 6.480–6.485, 9.685–9.688 vs 12.252–12.422; C 0.172–0.174, 0.220–0.222 vs
-/// 1.502–1.655; D 0.172–0.175, 0.223–0.224 vs 1.466–1.607 (before: A 7.548–7.553,
-/// 10.661–10.665 vs 13.264–13.819; B 5.970–5.972, 9.165–9.169 vs 11.751–11.910). The
+/// data regenerated 2026-12-22 with the rock capture from the near side (f6cb4d3), last
+/// pass against the VSO minimum (cm): A ILC 7.080–7.087, DLC 10.069–10.071 vs
+/// 12.700–13.311; B 6.600–6.606, 9.692–9.696 vs 12.323–12.561; C 0.172–0.174,
+/// 0.221–0.223 vs 1.502–1.646; D 0.172–0.175, 0.223–0.224 vs 1.466–1.607 (the same to
+/// 0.013 cm at 6 and 12 substeps; on the avalanche's projection step: A 7.591–7.596,
+/// 10.516–10.519 vs 13.124–13.745; B 6.480–6.485, 9.685–9.688 vs 12.252–12.422). The
 /// smallest margin, 1.24 cm (D, DLC), is 26 sd of the VSO minimum's spread there
-/// (sd 0.048 cm).
+/// (sd 0.048 cm), as before.
 #[test]
 fn learners_end_below_the_vso_minimum() {
     let mut failures = Vec::new();
@@ -242,14 +243,16 @@ fn table1_matches_an_independent_computation() {
 /// passes after the VSO, on every cut. "No later than 2 passes after" accepts a negative
 /// count: a learner that gets below the VSO's minimum before the VSO reaches it satisfies
 /// the claim. Measured on the data regenerated with the converged avalanche
-/// (`table1_figures.rs`), and the same on the data regenerated 2026-12-22 (release
-/// binary, `iterdig replay --repeat 4 --config F`, streams 1–8 and 3, 6, 12 substeps):
-/// −1 / −1 / −2 / −6 (A–D) shipped; over encoder streams 1–8
-/// −4…−1 (A), −5…−1 (B), −6…−1 (C), −10…−1 (D): DLC's own pass does not move (7 / 7 /
-/// 6 / 6 on every stream and at h/2, h/4), the VSO's minimum pass does (A 8–11, B 8–12,
-/// C 7–12, D 7–16), because it lies on a nearly flat stretch. So the claim holds with
-/// at least 3 passes to spare, and only because the VSO's minimum comes late,
-/// docs/benchmark.md §4. (Before the regeneration: −4 / −4 / −10 / −10.)
+/// (`table1_figures.rs`), and again on the data regenerated 2026-12-22 with the rock
+/// capture from the near side (release binary of f6cb4d3, `iterdig replay --repeat 4
+/// --config F`, streams 1–8 and 3, 6, 12 substeps): −1 / −1 / −2 / −6 (A–D) shipped;
+/// over encoder streams 1–8 −4…−1 (A), −5…−1 (B), −6…−2 (C), −10…−1 (D), the same at
+/// h/2, h/4: DLC's own pass does not move (7 / 7 / 6 / 6 on every stream and at h/2,
+/// h/4), the VSO's minimum pass does (A 8–11, B 8–12, C 8–12, D 7–16; C −6…−1 and 7–12
+/// on the avalanche's projection step), because it lies on a nearly flat stretch. So
+/// the claim holds with at least 3 passes to spare, and only because the VSO's minimum
+/// comes late, docs/benchmark.md §4. (Before the converged avalanche's regeneration:
+/// −4 / −4 / −10 / −10.)
 #[test]
 fn dlc_reaches_the_vso_minimum_within_two_passes() {
     let rows = table1(reps()).cuts;
@@ -268,10 +271,11 @@ fn dlc_reaches_the_vso_minimum_within_two_passes() {
 #[test]
 #[ignore = "numbers: does not hold on the data regenerated with the converged avalanche and \
             the retuned settings: on the sandy-clay-loam cuts DLC reaches the VSO minimum one \
-            pass after the ILC: A pass 7 (12.07 cm) vs ILC 6 (12.27 cm), B pass 7 (11.24) vs \
-            ILC 6 (11.90), the same passes on encoder streams 1–8 and at 6 and 12 substeps \
-            (data regenerated 2026-12-22, the avalanche's projection step); on C and D DLC is \
-            first (pass 6 vs ILC 9). docs/benchmark.md §4"]
+            pass after the ILC: A pass 7 (11.96 cm) vs ILC 6 (12.01 cm), B pass 7 (11.34) vs \
+            ILC 6 (11.47), the same passes on encoder streams 1–8 and at 6 and 12 substeps \
+            (data regenerated 2026-12-22 with the rock capture from the near side, f6cb4d3; \
+            on the avalanche's projection step A 12.07 vs 12.27, B 11.24 vs 11.90 cm); on C \
+            and D DLC is first (pass 6 vs ILC 9). docs/benchmark.md §4"]
 fn dlc_reaches_the_vso_minimum_before_ilc() {
     let rows = table1(reps()).cuts;
     let mut failures = Vec::new();
