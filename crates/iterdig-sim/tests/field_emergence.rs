@@ -35,9 +35,10 @@ struct Run {
 }
 
 /// Passes of the Fig. 1 experiment. The paper shows 8; the plateau needs passes after
-/// the collapse to the floor, which comes at pass 9 at the shipped step and at pass 10
-/// at h/2 and h/4 (every stream): four more passes measure it as a mean of four gains
-/// instead of one.
+/// the collapse to the floor, which comes at pass 9 at the shipped step (on stream 5 it
+/// ends at pass 10) and at pass 10 at h/2 and h/4 (on stream 6 at h/2 and stream 2 at
+/// h/4 it ends at pass 11): four more passes measure it as a mean of four gains instead
+/// of one.
 const PASSES: usize = 14;
 
 /// `passes` passes of `ct` in sandy clay loam with the shipped machine, but for the
@@ -105,30 +106,35 @@ fn mm(r: &Run) -> Vec<f64> {
 }
 
 /// Measured (mm; streams 1–8 at h | h/2 | h/4, streams 1–8 each | soil seeds 1–12),
-/// re-measured 2026-12-22 on the avalanche's projection step:
+/// re-measured 2026-12-22 on the near-side capture of rocks (f6cb4d3):
 ///
 /// | quantity | shipped | streams 1–8 | h/2 | h/4 | soil seeds |
 /// |---|---|---|---|---|---|
 /// | pass 1 | 470.3 | 465.7–470.8 (sd 1.69) | 471.9–477.9 | 474.2–476.8 | 469.7–506.4 |
-/// | pass 8 | 173.1 | 133.1–196.6 (sd 20.9) | 255.2–268.0 | 264.5–286.0 | 140.8–271.1 |
-/// | pass 9 | 35.9 | 35.3–37.9 (sd 0.82) | 137.1–163.2 | 150.4–204.6 | 34.7–112.5 |
-/// | pass 10 | 32.4 | 31.9–32.8 (sd 0.29) | 33.3–35.8 | 34.2–38.6 | 32.4–35.7 |
-/// | pass 14 | 24.62 | 24.62–28.23 (sd 1.23) | 24.32–28.32 | 25.08–28.13 | 24.62–28.84 |
-/// | smallest gain, passes 1–10 | 3.46 | 3.13–5.21 (sd 0.72) | 10.5–14.6 | 7.2–15.5 | 2.01–19.34 |
-/// | largest rise, passes 10–14 | −1.28 | −1.28–0.51 (sd 0.68) | −1.42–−0.01 | −1.08–0.61 | −1.28–−0.30 |
-/// | gain per pass 10–14 / per pass 1–10 | 0.040 | 0.021–0.040 (sd 0.0067) | 0.028–0.059 | 0.036–0.068 | 0.022–0.041 |
-/// | floor excess after pass 14 | 16.9 | 16.9–22.6 (sd 2.13) | 16.4–22.5 | 16.6–22.6 | 16.9–24.8 |
+/// | pass 8 | 212.1 | 201.7–224.3 (sd 7.44) | 273.8–290.5 | 289.8–301.4 | 50.1–265.5 |
+/// | pass 9 | 39.9 | 38.8–52.2 (sd 4.45) | 148.5–231.5 | 184.2–234.4 | 35.5–134.4 |
+/// | pass 10 | 32.9 | 32.9–33.5 (sd 0.21) | 36.8–63.5 | 39.7–79.5 | 32.9–35.9 |
+/// | pass 14 | 28.38 | 27.18–28.86 (sd 0.54) | 25.84–28.34 | 26.22–28.61 | 26.82–29.10 |
+/// | smallest gain, passes 1–10 | 7.04 | 5.55–18.42 (sd 4.22) | 11.8–17.4 | 11.9–15.2 | 2.12–19.89 |
+/// | largest rise, passes 10–14 | −0.72 | −0.72–0.09 (sd 0.34) | −1.57–0.24 | −0.93–0.40 | −1.06–−0.03 |
+/// | gain per pass 10–14 / per pass 1–10 | 0.023 | 0.022–0.031 (sd 0.0031) | 0.047–0.203 | 0.058–0.297 | 0.023–0.036 |
+/// | floor excess after pass 14 | 22.6 | 21.1–23.2 (sd 0.71) | 19.5–21.8 | 19.0–22.3 | 20.9–24.8 |
 ///
-/// (Before the projection step the shipped run gave 470.3, 186.9, 37.0, 32.6, 27.96 mm,
-/// pass 14's sd 0.79 mm, and 20.3 mm of floor excess.) The shape (improves, then
-/// plateaus short of the floor) holds on every stream, step and soil seed measured over
-/// 14 passes; over 10 it does not (the ignored test below). The values of passes 1 and
-/// 14 are bounded by 5 sd of the encoder-noise spread around the shipped value (pass 14:
-/// reset by that rule to ±6.1 mm around 24.62 mm, from ±3.9 mm around 27.96 mm; the
-/// shipped stream is now the lowest of the eight); every step and soil seed measured
-/// lies inside both bands, but the level of the plateau moves with the step by up to
-/// 3.9 mm on one stream, so the value holds at the shipped 3 substeps only
-/// (docs/testing.md). Since the soil fix of 2026-12-16 (before it, 20 passes wandered
+/// (Before the near-side capture the shipped run gave 470.3, 173.1, 35.9, 32.4,
+/// 24.62 mm, pass 14's sd 1.23 mm, and 16.9 mm of floor excess.) The shape (improves,
+/// then plateaus short of the floor) holds over 14 passes on every stream and soil seed
+/// at the shipped step; at h/2 and h/4 it holds on 14 of the 16 streams, while on
+/// stream 6 at h/2 and stream 2 at h/4 the collapse to the floor ends only at pass 11
+/// (63.5 and 79.5 mm at pass 10) and the late gain is 0.20 and 0.30 of the early one
+/// (the ordering, the rise and the floor excess hold there too). Over 10 passes the
+/// shape does not hold (the ignored test below). The values of passes 1 and 14 are
+/// bounded by 5 sd of the encoder-noise spread around the shipped value (pass 14: reset
+/// by that rule to ±2.7 mm around 28.38 mm, from ±6.1 mm around 24.62 mm). Every step
+/// lies inside both bands (the closest, pass 14 of stream 4 at h/2, 0.16 mm inside),
+/// although the step moves the plateau by up to 2.6 mm on one stream (stream 6, h/2)
+/// and pass 1 by up to 12.1 mm (stream 5, h/2); the soil seeds lie inside the pass-14
+/// band but seeds 2 and 9 not inside the pass-1 band (506.4, 481.7 mm): pass 1 is the
+/// shipped site's. Since the soil fix of 2026-12-16 (before it, 20 passes wandered
 /// ±2 cm from pass 12).
 #[test]
 fn fig1_convergence_slows_and_the_cut_stays_short_of_the_profile() {
@@ -144,46 +150,54 @@ fn fig1_convergence_slows_and_the_cut_stays_short_of_the_profile() {
     // streams: a change of the soil, the arm or the controller that moves them by more
     // than the encoder noise fails (the 2× supply gives 253 mm and 15 mm).
     assert!((e[0] - 0.4703).abs() <= 0.0085, "pass 1: {mm:?}");
-    assert!((e[n - 1] - 0.02462).abs() <= 0.0061, "pass {n}: {mm:?}");
+    assert!((e[n - 1] - 0.02838).abs() <= 0.0027, "pass {n}: {mm:?}");
     // It improves on every pass up to the collapse to the floor: smallest gain over
-    // passes 1–10 measured 2.01 mm anywhere, 3.46 mm shipped; 5 sd of the streams below
-    // the shipped gain is −0.1 mm, so this strict ordering, which held on every run
-    // measured, has a margin of 4.8 sd. Catches a soil that forgets the terrain (rebuilt
-    // before every pass: the RMS stays at 463–471 mm and rises by up to 3.2 mm).
+    // passes 1–10 measured 2.12 mm anywhere (soil seed 9), 7.04 mm shipped; 5 sd of the
+    // streams below the shipped gain is −14.1 mm (the sd, 4.22 mm, comes from where the
+    // collapse falls: 18.4 mm on stream 5, 5.5–10.3 mm on the others), so this strict
+    // ordering, which held on every run measured, has a margin of 1.7 sd. Catches a soil
+    // that forgets the terrain (rebuilt before every pass: the RMS stays at 463–471 mm
+    // and rises by up to 3.2 mm).
     assert!(e[..10].windows(2).all(|w| w[1] < w[0]), "{mm:?}");
-    // Then it stalls: no pass 11–14 is worse than the one before by 1.5 mm (largest
-    // rise measured 0.61 mm, at h/4; the shipped −1.28 + 4 sd of the streams = 1.46 mm,
-    // reset by that rule from 2 mm = 0.30 + 4 × 0.40 before the projection step; the
-    // forgetful soil rises by 5.3 mm) ...
-    assert!(e[9..].windows(2).all(|w| w[1] < w[0] + 0.0015), "{mm:?}");
+    // Then it stalls: no pass 11–14 is worse than the one before by 0.6 mm (largest
+    // rise measured 0.40 mm, at h/4; the shipped −0.72 + 4 sd of the streams (0.34) =
+    // 0.64 mm, reset by that rule from 1.5 mm = −1.28 + 4 × 0.68 before the near-side
+    // capture; the forgetful soil rises by 5.3 mm) ...
+    assert!(e[9..].windows(2).all(|w| w[1] < w[0] + 0.0006), "{mm:?}");
     // ... and the convergence has vanished: passes 10–14 gain on average less than a
-    // tenth of the mean gain of passes 1–10 (measured 0.021–0.068 anywhere). Catches a
-    // cut still converging at pass 10: with 0.9×, 0.8×, 0.7× the supply pressure the
-    // collapse comes at passes 11–12, at pass 14 or not within 14 passes, and this
-    // ratio is 1.65, 2.86, 0.49.
+    // tenth of the mean gain of passes 1–10 (measured 0.022–0.036 over the streams and
+    // soil seeds at the shipped step, 0.047–0.088 on 14 of the 16 streams at h/2, h/4;
+    // 0.20 and 0.30 on the two whose collapse ends at pass 11, so this holds at the
+    // shipped 3 substeps only). Catches a cut still converging at pass 10: with 0.9×,
+    // 0.8×, 0.7× the supply pressure the collapse comes at passes 11–12, at pass 14 or
+    // not within 14 passes, and this ratio is 1.71, 2.78, 0.49.
     let mean_gain = (e[0] - e[9]) / 9.0;
     let late_gain = (e[9] - e[n - 1]) / (n - 10) as f64;
     assert!(
         late_gain < 0.1 * mean_gain,
         "gain per pass 10–{n} {late_gain:.4} m vs 1–10 {mean_gain:.4} m: {mm:?}"
     );
-    // The cut is not finished: the floor stays above the profile by > 13 mm on average
-    // (16.4–24.8 mm measured anywhere, less 20 %: reset by that rule from 12 mm, when
-    // the smallest was 15.2 mm). The arm's force limit keeps it there: twice the 70 bar
-    // supply leaves 5.9 mm. (Compaction does not: with the compaction rate 0 the run is
-    // the same shape, 27.7 mm at pass 14, 21.6 mm excess.)
-    assert!(r.excess > 0.013, "floor excess {:.4} m", r.excess);
+    // The cut is not finished: the floor stays above the profile by > 15 mm on average
+    // (19.0–24.8 mm measured anywhere, less 20 %: reset by that rule from 13 mm, when
+    // the smallest was 16.4 mm). The arm's force limit keeps it there: twice the 70 bar
+    // supply leaves 6.0 mm. (Compaction does not: with the compaction rate 0 the run is
+    // the same shape, 26.8 mm at pass 14, 19.2 mm excess.)
+    assert!(r.excess > 0.015, "floor excess {:.4} m", r.excess);
 }
 
 /// The plateau reached within 10 passes (the last pass gains less than a fifth of the
 /// mean gain of the passes before it), which this test asserted until issue 14 measured
-/// it: it holds on encoder streams 1–8 at the shipped step (ratio 0.058–0.097) but not
-/// at h/2 or h/4, where the collapse to the floor is the tenth pass, nor on soil seed 2.
+/// it: at the shipped step it holds on 7 of the encoder streams 1–8 (ratio 0.104–0.194)
+/// but not on stream 5 (0.371: its collapse, 220 → 52 → 33 mm, spans passes 9 and 10),
+/// nor at h/2 or h/4, where the collapse to the floor is the tenth pass, nor on soil
+/// seed 2.
 #[test]
-#[ignore = "numbers: last gain / mean gain at pass 10 is 0.058–0.097 over streams 1–8 at 3 substeps, \
-            but 2.46–3.29 at 6 and 2.85–4.89 at 12 substeps (streams 1–8: the drop from 137–205 to \
-            33–39 mm is pass 9 → 10 there, pass 8 → 9 at h) and 1.56 on soil seed 2 (0.036–0.130 on 1–12 \
-            otherwise); over 14 passes the plateau holds everywhere (0.021–0.068 of the mean gain)"]
+#[ignore = "numbers: last gain / mean gain at pass 10 is 0.104–0.371 over streams 1–8 at 3 substeps \
+            (0.371 on stream 5, 0.104–0.194 on the others), 2.70–5.46 at 6 and 3.96–6.27 at 12 \
+            substeps (streams 1–8: the drop from 149–234 to 37–79 mm is pass 9 → 10 there, pass 8 → 9 \
+            at h) and 2.14 on soil seed 2 (0.038–0.131 on 1–12 otherwise); over 14 passes the plateau \
+            holds at the shipped step everywhere (0.022–0.036 of the mean gain), at h/2, h/4 on 14 of \
+            16 streams (0.047–0.088; 0.20 and 0.30 on the two whose collapse ends at pass 11)"]
 fn fig1_the_plateau_is_reached_within_ten_passes() {
     let mut failures = vec![];
     for (substeps, soil_seed) in [(3, 7), (6, 7), (12, 7), (3, 2)] {
@@ -204,11 +218,11 @@ fn fig1_the_plateau_is_reached_within_ten_passes() {
 }
 
 /// Measured over the 14 passes (streams 1–8 at h | h/2, h/4 | soil seeds 1–12;
-/// re-measured 2026-12-22 on the avalanche's projection step):
-/// |terrain lost − dumped| ≤ 1.2e-15 of the section mass (~4500 kg) everywhere; the
+/// re-measured 2026-12-22 on the near-side capture of rocks, f6cb4d3):
+/// |terrain lost − dumped| ≤ 1.4e-15 of the section mass (~4500 kg) everywhere; the
 /// bucket is full on most passes, at most 7.1e-15 kg (one ulp of 56 kg) above C·ρ_loose;
-/// total dumped 427.7 kg shipped, 419.5–427.7 (sd 3.30) | 423.6–431.1, 424.9–429.9 |
-/// 409.3–428.9 kg (before: 421.5 kg shipped, sd 2.33).
+/// total dumped 428.1 kg shipped, 420.4–430.6 (sd 3.69) | 419.1–433.5, 418.8–431.1 |
+/// 409.2–428.1 kg (before: 427.7 kg shipped, sd 3.30).
 #[test]
 fn material_is_conserved_in_the_section() {
     let r = shipped();
@@ -216,7 +230,7 @@ fn material_is_conserved_in_the_section() {
     let loose = load_preset("sandy-clay-loam").unwrap().loose;
     let mut total = 0.0;
     for (k, &(section, lost, dumped)) in r.mass.iter().enumerate() {
-        // round-off of the terrain's sums: 1e-14 of the section mass, 8× the largest
+        // round-off of the terrain's sums: 1e-14 of the section mass, 7× the largest
         // measured; any soil not booked (a leak of 5e-11 kg) fails
         assert!(
             (lost - dumped).abs() <= 1e-14 * section,
@@ -236,10 +250,11 @@ fn material_is_conserved_in_the_section() {
     }
     // the 60 cm × ~1 m × 0.45 m cut (~0.24 m³ ≈ 420 kg) takes 14 passes of a 56 kg
     // bucket that leaves a 2 cm floor: 5 sd of the streams around the shipped total
-    // (reset by that rule: 17 kg around 427.7 kg, from 12 kg around 421.5 kg). A
+    // (reset by that rule: 18 kg around 428.1 kg, from 17 kg around 427.7 kg). A
     // bucket that keeps less of its load, or an arm that cuts deeper (2× supply:
-    // 371.6 kg), fails; the step moves it by at most +10.4 kg (within the bound).
-    assert!((total - 427.7).abs() <= 17.0, "{total} kg");
+    // 371.6 kg), fails; the step moves it by −7.7 to +10.7 kg (within the bound); soil
+    // seed 8 (409.2 kg) lies outside it: the total is the shipped site's.
+    assert!((total - 428.1).abs() <= 18.0, "{total} kg");
 }
 
 #[test]
