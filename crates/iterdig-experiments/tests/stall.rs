@@ -6,18 +6,18 @@
 //! DLC at live site 0 (seed `derive_seed(9, 0)`), 8 passes each.
 //!
 //! Measured over encoder streams 1–8 (`sensors.seed`) and at 6 substeps (streams 1–3),
-//! re-measured 2026-12-22 on the avalanche's projection step:
+//! re-measured 2026-12-22 on the near-side capture of rocks (f6cb4d3):
 //!
 //! | run | passes | stall share | stick / bucket τ/limit (medians) | boom τ/limit |
 //! |---|---|---|---|---|
 //! | ct, cut A | 2–4 | 16.0–21.0 % (h/2 18.1–21.1 %) | 0.999–1.000 / 1.001–1.002 | 0.04–0.15 |
-//! | ct, cut A | 5, 6, 7 | 8.9–16.4 %, 2.6–10.6 %, 0.0–1.9 % | | |
-//! | DLC, site 0 | 2–3 | 12.9–19.7 % (h/2 12.9–19.7 %) | 0.998–1.002 / 0.998–1.001 | 0.04–0.17 |
-//! | DLC, site 0 | 4, 5 | 9.7–17.5 %, 3.2–14.1 % | | |
+//! | ct, cut A | 5, 6, 7 | 12.7–16.4 %, 2.1–7.7 %, 0.0–1.9 % | | |
+//! | DLC, site 0 | 2–3 | 14.7–19.7 % (h/2 12.9–19.6 %) | 0.998–1.002 / 0.998–1.001 | 0.04–0.17 |
+//! | DLC, site 0 | 4, 5 | 9.5–17.6 %, 3.2–14.1 % | | |
 //!
-//! (Before the projection step: ct 16.0–21.1 %, DLC 10.9–19.7 % on the same passes.)
-//! Bounds (kept: every figure measured lies inside them): ct passes 2–4 in 14–23 %, DLC
-//! passes 2–3 in 9–22 %, stick and bucket τ/limit
+//! (Before the near-side capture: ct 16.0–21.0 % (h/2 18.1–21.1 %), DLC 12.9–19.7 % on
+//! the same passes, the same τ/limit.) Bounds (kept: every figure measured lies inside
+//! them): ct passes 2–4 in 14–23 %, DLC passes 2–3 in 9–22 %, stick and bucket τ/limit
 //! in 0.99–1.01, boom below 0.5 (not the limit). The later passes are not bounded: the
 //! cut deepens and the stall share falls to a few per cent on a pass that depends on the
 //! stream (before the regeneration ct's passes 2–5 and DLC's 2–8 were at 10–23 %). Pass
