@@ -154,11 +154,14 @@ fn inject_then_extract_recovers_smoothed_cut_d() {
 /// fade and low-pass) — about 19× the extraction's free-pass floor on the boom (RMS 0.0008, the
 /// same from the true joint angles, i.e. F's own model error below the cutoff).
 #[test]
-#[ignore = "numbers (after the soil fix of 2026-12-16, cut C: boom error 5.1–8.7 % on passes 1, 2, 3, 4, 8; the figures that follow are from issue 8 §5, before it): boom error 5.0–9.3 % \
-            (cut C) and 5.3–9.7 % (cut D) of the boom's RMS (0.0154 on C), i.e. 0.0008–0.0014 \
-            absolute on C: the extraction's free-pass floor (0.0008) plus more on passes 1–2 (C 9.3 / \
-            6.3 %, D 9.7 / 7.1 %); the low-pass itself takes only 0.2–0.8 %. Stick and bucket of C \
-            and D, all joints of A and B: under 5 % (tests above)"]
+#[ignore = "numbers (the data regenerated 2026-12-22 with the rock capture from the near side, \
+            f6cb4d3): boom error 4.8–8.6 % of the boom's RMS on cut C (0.0166; ≥ 5 % on passes \
+            1, 2, 3, 8) and 5.0–9.2 % on cut D (0.0152; ≥ 5 % on 10 of 12 passes), i.e. \
+            0.0008–0.0014 absolute: the extraction's free-pass floor (0.0008) plus more on \
+            passes 1–3 (C 8.6 / 5.5 / 7.6 %, D 9.2 / 6.4 / 7.9 %); the low-pass itself takes \
+            only 0.3–0.8 %. Stick and bucket of C and D, all joints of A and B: under 5 % \
+            (tests above). Before: C 5.1–8.7 % after the soil fix of 2026-12-16; C 5.0–9.3, \
+            D 5.3–9.7 % in issue 8 §5"]
 fn inject_then_extract_recovers_the_small_boom_disturbance_of_cuts_c_and_d() {
     round_trip("C", &[0]);
     round_trip("D", &[0]);
