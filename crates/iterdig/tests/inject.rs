@@ -12,9 +12,9 @@
 //! receives d, and no extraction can recover it.)
 //!
 //! Measured (`cargo test -p iterdig --test inject -- --nocapture`): worst pass error
-//! boom / stick / bucket A 1.1 / 2.5 / 0.8 %, B 1.1 / 2.5 / 0.9 %, C – / 0.6 / 0.5 %,
-//! D – / 0.4 / 0.4 %; the boom of C and D (a disturbance of RMS 0.014) misses (ignored
-//! test below, with its numbers).
+//! boom / stick / bucket A 1.9 / 1.8 / 1.6 %, B 1.9 / 1.8 / 1.6 %, C – / 0.4 / 0.3 %,
+//! D – / 0.4 / 0.4 % (data of 2026-12-22, f6cb4d3); the boom of C and D (a disturbance
+//! of RMS 0.015–0.017) misses (ignored test below, with its numbers).
 //!
 //! Criterion, per cut, pass k and joint j: RMS over the pass of (recovered − injected)
 //! < 5 % of the injected disturbance's RMS on that joint over the whole cut (a per-pass
@@ -150,8 +150,8 @@ fn inject_then_extract_recovers_smoothed_cut_d() {
     round_trip("D", &[1, 2]);
 }
 
-/// The boom of the clay cuts carries a small disturbance (RMS 0.0154 on cut C after the
-/// fade and low-pass) — about 19× the extraction's free-pass floor on the boom (RMS 0.0008, the
+/// The boom of the clay cuts carries a small disturbance (RMS 0.0166 on cut C after the
+/// fade and low-pass) — about 21× the extraction's free-pass floor on the boom (RMS 0.0008, the
 /// same from the true joint angles, i.e. F's own model error below the cutoff).
 #[test]
 #[ignore = "numbers (the data regenerated 2026-12-22 with the rock capture from the near side, \
