@@ -944,10 +944,7 @@ impl SoilModel {
                     if wz <= -1.0 && xp > inc.x && x <= inc.x {
                         data.current.roots_snapped += 1;
                         InclusionStatus::Snapped // cut inside the chip
-                    } else if wz.abs() < 1.0
-                        && x <= inc.x + inc.radius
-                        && xp > inc.x - inc.radius
-                    {
+                    } else if wz.abs() < 1.0 && x <= inc.x + inc.radius && xp > inc.x - inc.radius {
                         // the edge reached its span from the near side (not beyond it)
                         InclusionStatus::Hooked(x)
                     } else {

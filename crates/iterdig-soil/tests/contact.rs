@@ -595,7 +595,10 @@ fn an_edge_beyond_a_root_neither_hooks_nor_cuts_it() {
     // the near side, in its band: hooked, as before
     let mut s = root();
     drag_line(&mut s, [1.7, zi], [1.503, zi]);
-    assert!(matches!(s.inclusions()[0].status, InclusionStatus::Hooked(_)));
+    assert!(matches!(
+        s.inclusions()[0].status,
+        InclusionStatus::Hooked(_)
+    ));
 }
 
 proptest! {
