@@ -102,7 +102,7 @@ fn live_trial_figures() {
 /// and 2.487 cm at 0.30 m), reset by that rule on the new spread: 0.13, 0.84, 0.11 and
 /// 0.52 cm (were 0.15, 0.82, 0.09 and 0.55 around 1.062, 2.901, 1.565, 2.498 on the
 /// projection step before it, eecb5f8: sd 0.029, 0.163, 0.017, 0.108). DLC ahead by
-/// > 0.3 cm (the smallest gap measured is 0.75 cm, at 0.30 m and h/2). The step size
+/// more than 0.3 cm (the smallest gap measured is 0.75 cm, at 0.30 m and h/2). The step size
 /// (stream 1; 6 and 12 substeps instead of 3, i.e. h/2 and h/4; `iterdig live --config`):
 ///
 /// | depth | DLC h, h/2, h/4 | VSO h, h/2, h/4 | VSO − DLC |

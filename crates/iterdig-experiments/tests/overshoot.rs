@@ -78,8 +78,8 @@ const RISE_M: f64 = 0.02 / CM;
 /// (7)'s prediction within this of the pass, m, where no command is at ±1: 0.02 cm.
 /// Measured ≤ 0.0098 cm (ILC, C pass 6) and ≤ 0.0028 cm (DLC, D pass 6) over encoder
 /// streams 1–8, 0.0098 / 0.0022 cm at 6 and 12 substeps; sd ≤ 0.0009 cm: the largest
-/// + 6 sd is 0.015 cm, rounded up to whole 0.01 cm as before (0.0110 + 6 × 0.0010 cm
-/// then).
+/// plus 6 sd is 0.015 cm, rounded up to whole 0.01 cm as before (0.0110 + 6 × 0.0010
+/// cm then).
 const SUPERPOSITION_M: f64 = 0.02 / CM;
 
 /// One learner on pass k+1 (`pass`), m.
