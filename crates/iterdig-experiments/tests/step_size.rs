@@ -21,7 +21,19 @@
 //! The clay cuts (C, D) do not move (site 303: every pass within 0.1 cm).
 //!
 //! The fix moves `data/paper` A and B, Table I, the live trials, the trench and Fig. 1:
-//! a regeneration, left for a session that starts with it (docs/testing.md).
+//! a regeneration, left for a session that starts with it (docs/testing.md). A trial of
+//! it (an `rk4_step_with` whose stages 2–4 take the soil force at their own state, on
+//! main at 18ad703, not landed) measured:
+//! - pass 8 above, mean over streams 1–8: 28.04 / 28.37 / 28.70 / 29.00 cm at 3 / 6 /
+//!   12 / 24 substeps (sd 0.45 / 0.94 / 1.12 / 0.24), so 3 substeps are within 1 cm of
+//!   24;
+//! - the paper cuts regenerated: baseline at pass 8, A 19.9 → 27.5 cm, B 19.3 → 27.7 cm;
+//!   C and D as before;
+//! - `iterdig tune` then moves the ILC's D gain 0.8 → 1.6 (a fixed point), and Table I
+//!   becomes A: VSO 10 / 15.2 cm, DLC 8 / −2 / 11.8 cm, ILC 7 / −3 / 14.1 cm;
+//!   B: VSO 9 / 15.3, DLC 8 / −1 / 12.1, ILC 7 / −2 / 13.5; C, D: DLC on pass 6 as now,
+//!   and the ILC never reaches the VSO minimum (1.5, 1.6 cm);
+//! - CPU per sandy-clay-loam sweep site +9–10 % (20 sites: 4.07–4.17 → 4.50–4.51 s).
 
 use iterdig_control::ControllerKind::Ct;
 use iterdig_experiments::field::run_field;
