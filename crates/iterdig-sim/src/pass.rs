@@ -6,14 +6,17 @@
 //! At every sample i the encoders read the arm, the controller returns u_i (what is
 //! logged as u_actual), the servo receives clamp(u_i + d_i) where d is the replayed
 //! disturbance of §IV-B (input d of Figs. 3–4, never shown to the controller), and the
-//! plant advances one period. The soil force is re-evaluated at the start of every
-//! RK4 substep and held over it; its terrain is advanced once per period.
+//! plant advances one period. The soil force is evaluated at every RK4 stage of every
+//! substep (held over a substep it was first order in the step and did not converge at
+//! the shipped one, docs/model.md §8); its terrain is advanced once per period.
 //!
 //! A pass is bracketed by the controller's `begin_pass(k)` before its first tick and
 //! its `end_pass` (the learning step, from the measured angles and the commands sent)
 //! after its last, both in [`Simulator::run_pass`]: whoever runs a pass gets both.
 
-use crate::plant::{check_finite, rk4_step, NonFiniteState, PlantInputs, PlantState};
+use crate::plant::{
+    check_finite, rk4_step, rk4_step_with, NonFiniteState, PlantInputs, PlantState,
+};
 use crate::sensors::Encoders;
 use iterdig_control::{ControlError, Controller, PassRecord};
 use iterdig_model::kinematics::{forward_kinematics, tip_jacobian, tip_jacobian_of, Point2};
@@ -63,7 +66,7 @@ impl ToolKinematics {
 
 /// Something that pushes on the bucket: the soil, or nothing.
 pub trait Environment {
-    /// Force on the bucket tip in world axes, N. Pure: called at every substep.
+    /// Force on the bucket tip in world axes, N. Pure: called at every RK4 stage.
     fn tool_force(&self, tool: &ToolKinematics) -> Vector2<f64>;
     /// Advances the environment state (terrain removal, fill, inclusions) by one
     /// control period after the arm moved.
@@ -81,9 +84,10 @@ pub fn tip_force_torques(machine: &MachineModel, q: &Joint3, force: &Vector2<f64
 
 /// One RK4 substep of length `h` in contact with `env`: the force at the substep's
 /// start, `force` = `env.tool_force(tool)` (the caller passes it because it often has it
-/// already: the logged force of a sample is that of its first substep), held over it
-/// (Jᵀ·F), then the environment's fast update at the new pose. Returns the new state and
-/// its tool kinematics (those of the next substep's start).
+/// already: the logged force of a sample is that of its first substep), and at each
+/// later stage the force at that stage's pose and velocity (Jᵀ·F, [`rk4_step_with`]),
+/// then the environment's fast update at the new pose. Returns the new state and its
+/// tool kinematics (those of the next substep's start).
 #[inline]
 pub fn env_substep(
     machine: &MachineModel,
@@ -95,7 +99,16 @@ pub fn env_substep(
     h: f64,
 ) -> (PlantState, ToolKinematics) {
     let inputs = PlantInputs::new(servo, tool.torques(force));
-    let next = rk4_step(machine, state, &inputs, h);
+    let next = rk4_step_with(
+        machine,
+        state,
+        &inputs,
+        |s| {
+            let t = ToolKinematics::of(machine, &s.q, &s.qd);
+            t.torques(&env.tool_force(&t))
+        },
+        h,
+    );
     let next_tool = ToolKinematics::of(machine, &next.q, &next.qd);
     env.substep(&next_tool, h);
     (next, next_tool)

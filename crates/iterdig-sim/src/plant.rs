@@ -12,8 +12,11 @@
 //!   F_j = p_A·A_A − p_B·A_B − F_f(ẋ) + F_stop.
 //!
 //! [`rk4_step`] is the classical fourth-order Runge–Kutta step; a control period is
-//! `substeps` such steps with the servo input and the external torques held
-//! (zero-order hold, as a 100 Hz digital controller and a per-substep soil update do).
+//! `substeps` such steps with the servo input held (zero-order hold, as a 100 Hz
+//! digital controller does). External torques that depend on the state (the soil on
+//! the bucket) are evaluated at every stage ([`rk4_step_with`]): held over a substep
+//! they were first order in h and did not converge at the shipped step (docs/model.md
+//! §8).
 //! The model is immutable ([`MachineModel`]); the state is a plain `Copy` struct;
 //! nothing allocates.
 
@@ -196,14 +199,34 @@ pub fn state_derivative_trig(
 /// by O(h·q̇), get theirs by [`shifted_trig`] (equal to direct evaluation to round-off).
 #[inline]
 pub fn rk4_step(m: &MachineModel, s: &PlantState, inp: &PlantInputs, h: f64) -> PlantState {
+    rk4_step_with(m, s, inp, |_| inp.tau_ext, h)
+}
+
+/// [`rk4_step`] with external torques that depend on the state: `inp.tau_ext` at the
+/// step's start (stage 1) and `tau_ext(s_k)` at each later stage's state s_k, so a stiff
+/// state-dependent load (the soil on the bucket, `crate::pass::env_substep`) is
+/// integrated to the method's order instead of being held over the step (docs/model.md
+/// §8). The servo input is held over the step (the control period's zero-order hold).
+#[inline]
+pub fn rk4_step_with(
+    m: &MachineModel,
+    s: &PlantState,
+    inp: &PlantInputs,
+    mut tau_ext: impl FnMut(&PlantState) -> Joint3,
+    h: f64,
+) -> PlantState {
+    let at = |tau| PlantInputs {
+        servo: inp.servo,
+        tau_ext: tau,
+    };
     let t1 = joint_trig(&s.q);
     let k1 = state_derivative_trig(m, s, &t1, inp);
     let s2 = s.axpy(0.5 * h, &k1);
-    let k2 = state_derivative_trig(m, &s2, &shifted_trig(&t1, &s.q, &s2.q), inp);
+    let k2 = state_derivative_trig(m, &s2, &shifted_trig(&t1, &s.q, &s2.q), &at(tau_ext(&s2)));
     let s3 = s.axpy(0.5 * h, &k2);
-    let k3 = state_derivative_trig(m, &s3, &shifted_trig(&t1, &s.q, &s3.q), inp);
+    let k3 = state_derivative_trig(m, &s3, &shifted_trig(&t1, &s.q, &s3.q), &at(tau_ext(&s3)));
     let s4 = s.axpy(h, &k3);
-    let k4 = state_derivative_trig(m, &s4, &shifted_trig(&t1, &s.q, &s4.q), inp);
+    let k4 = state_derivative_trig(m, &s4, &shifted_trig(&t1, &s.q, &s4.q), &at(tau_ext(&s4)));
     PlantState {
         q: s.q + h / 6.0 * (k1.q + 2.0 * k2.q + 2.0 * k3.q + k4.q),
         qd: s.qd + h / 6.0 * (k1.qd + 2.0 * k2.qd + 2.0 * k3.qd + k4.qd),
