@@ -370,10 +370,11 @@ impl<'a> Simulator<'a> {
     }
 
     /// One control period from `state` (time `time`) with the servo input held at
-    /// `servo`: RK4 substeps; with an environment, its force at the start of each
-    /// substep (`force` for the first: the one logged for this sample, same tool and
-    /// environment state since `tool_force` is pure) held over it as Jᵀ·F, its fast
-    /// update after each substep, and its once-per-period advance at the end.
+    /// `servo`: RK4 substeps; with an environment, its force as Jᵀ·F at every RK4
+    /// stage ([`env_substep`]; `force` for the first stage of the first substep: the one
+    /// logged for this sample, same tool and environment state since `tool_force` is
+    /// pure), its fast update after each substep, and its once-per-period advance at
+    /// the end.
     fn period<'e>(
         &self,
         state: &PlantState,
