@@ -6,19 +6,21 @@
 //!
 //! | cut | VSO min RMS, cm | VSO pass | DLC pass / RMS, cm | ILC pass / RMS, cm |
 //! |---|---|---|---|---|
-//! | A | 12.700–13.311 (sd 0.212) | 8–11 | 7 / 11.963–11.968 (sd 0.0019) | 6 / 12.008–12.011 (sd 0.0011) |
-//! | B | 12.323–12.561 (sd 0.087) | 8–12 | 7 / 11.343–11.347 (sd 0.0014) | 6 / 11.469–11.475 (sd 0.0020) |
-//! | C | 1.502–1.646 (sd 0.055) | 8–12 | 6 / 1.276–1.278 (sd 0.0006) | 9 / 0.809–0.811 (sd 0.0007) |
-//! | D | 1.466–1.607 (sd 0.048) | 7–16 | 6 / 1.248–1.250 (sd 0.0005) | 9 / 0.793–0.794 (sd 0.0004) |
+//! | A | 15.192–16.001 (sd 0.310) | 8–12 | 8 / 11.846–11.849 (sd 0.0007) | 7 / 14.095–14.105 (sd 0.0027) |
+//! | B | 15.049–15.308 (sd 0.097) | 8–12 | 8 / 12.066–12.068 (sd 0.0012) | 7 / 13.539–13.547 (sd 0.0026) |
+//! | C | 1.503–1.649 (sd 0.056) | 8–12 | 6 / 1.271–1.272 (sd 0.0005) | never (best 3.815–3.819 on pass 9) |
+//! | D | 1.467–1.604 (sd 0.045) | 7–16 | 6 / 1.245–1.246 (sd 0.0006) | never (best 4.097–4.100 on pass 9) |
 //!
-//! (Measured 2026-12-22 after data/paper was regenerated with the near-side capture of
-//! rocks, bricks and roots, f6cb4d3, docs/soil.md; `iterdig tune` keeps the shipped
-//! settings.) Half and a quarter of the step (6, 12 substeps) stay inside these ranges
-//! or within 0.0006 cm of their edge (VSO min A 13.051, B 12.463, C 1.502, D 1.550 at
-//! both; B DLC 11.343, C ILC 0.809; DLC and ILC passes unchanged). The RMS bounds are 5 sd
-//! around the shipped value (at least 0.005 cm); the DLC and ILC passes are exact
-//! (the same on every stream and step). The VSO's pass, and so the "extra passes"
-//! column, is not a figure: the VSO flattens over the repeated passes and which of
+//! (Measured 2026-12-22 after the soil force was evaluated at every RK4 stage, a36a572:
+//! data/paper regenerated, `iterdig tune` moved the ILC's D gain 0.8 → 1.6.) Half and a
+//! quarter of the step (6, 12 substeps) stay inside these ranges or within 0.0001 cm of
+//! their edge (B DLC 12.0685 at 6 substeps; VSO min A 15.192, B 15.299, C 1.503, D
+//! 1.551 at both; DLC and ILC passes unchanged). The RMS bounds are 5 sd around the
+//! shipped value (at least 0.005 cm); the DLC and ILC passes are exact (the same on
+//! every stream and step). On the clay cuts C and D the ILC never gets down to the VSO
+//! minimum on any stream or step (its best pass, 9, is 2.2–2.6 cm above it; it rises
+//! again over the repeated passes), so its entry is `None`, "never". The VSO's pass,
+//! and so the "extra passes" column, is not a figure: the VSO flattens over the repeated passes and which of
 //! them is lowest is a draw of the noise (`the_vso_minimum_falls_on_the_same_pass`,
 //! ignored with these numbers).
 
@@ -64,32 +66,20 @@ type Row = (
 const SHIPPED: [Row; 4] = [
     (
         "A",
-        (13.051, 1.06),
-        7,
-        (11.964, 0.010),
-        Some((6, 12.009, 0.006)),
+        (15.192, 1.56),
+        8,
+        (11.848, 0.005),
+        Some((7, 14.100, 0.014)),
     ),
     (
         "B",
-        (12.463, 0.44),
-        7,
-        (11.344, 0.008),
-        Some((6, 11.474, 0.010)),
+        (15.299, 0.49),
+        8,
+        (12.068, 0.007),
+        Some((7, 13.543, 0.013)),
     ),
-    (
-        "C",
-        (1.502, 0.28),
-        6,
-        (1.277, 0.005),
-        Some((9, 0.809, 0.005)),
-    ),
-    (
-        "D",
-        (1.550, 0.24),
-        6,
-        (1.249, 0.005),
-        Some((9, 0.793, 0.005)),
-    ),
+    ("C", (1.503, 0.28), 6, (1.272, 0.005), None),
+    ("D", (1.550, 0.23), 6, (1.246, 0.005), None),
 ];
 
 #[test]
@@ -119,23 +109,26 @@ fn table1_values() {
 }
 
 /// The README's figures of the replay's last pass (the 4th repeated one) and of pass
-/// 1: "the baseline is still 19–21.5 cm off after its 8 passes" (A, B), "VSO 12.7–13.6
-/// cm, DLC 9.7–10.5 cm, ILC 6.5–7.6 cm at the end" (A, B), "ct ends at 0.3 cm, the
-/// learners at 0.17–0.22 cm, the VSO at 1.7–1.8 cm" (C, D), "the VSO is best on pass 1".
-/// Measured over encoder streams 1–8 (last pass, cm):
+/// 1: the baseline's end on A, B, the VSO, DLC and ILC at the end on A, B, "ct ends at
+/// 0.3 cm" on C, D with DLC and the VSO, "the VSO is best on pass 1". Measured over
+/// encoder streams 1–8 (last pass, cm):
 ///
 /// | cut | ct | ILC | DLC | VSO |
 /// |---|---|---|---|---|
-/// | A | 20.325–20.328 (sd 0.0012) | 7.080–7.087 (0.0023) | 10.069–10.071 (0.0006) | 12.942–13.437 (0.188) |
-/// | B | 19.474–19.476 (0.0009) | 6.600–6.606 (0.0021) | 9.692–9.696 (0.0015) | 12.323–12.897 (0.191) |
-/// | C | 0.296–0.298 (0.0008) | 0.172–0.174 (0.0006) | 0.221–0.223 (0.0009) | 1.540–1.926 (0.117) |
-/// | D | 0.298–0.301 (0.0010) | 0.172–0.175 (0.0007) | 0.223–0.224 (0.0004) | 1.466–1.918 (0.135) |
+/// | A | 27.618–27.622 (sd 0.0013) | 8.532–8.538 (0.0020) | 12.445–12.449 (0.0013) | 15.310–16.244 (0.345) |
+/// | B | 27.697–27.701 (0.0013) | 8.733–8.743 (0.0033) | 12.611–12.615 (0.0010) | 15.282–15.424 (0.046) |
+/// | C | 0.296–0.298 (0.0007) | 4.798–4.805 (0.0023) | 0.221–0.223 (0.0007) | 1.540–1.940 (0.120) |
+/// | D | 0.298–0.300 (0.0009) | 5.349–5.355 (0.0025) | 0.223–0.224 (0.0003) | 1.467–1.907 (0.132) |
 ///
-/// (6 and 12 substeps, stream 1: inside these ranges or within 0.0002 cm of their
-/// edge.) Bounds 5 sd around the shipped value, at least 0.005 cm. On pass 1 the VSO is
-/// 6.0–15.4 cm ahead of the others on every stream and at 6 and 12 substeps (29.8–33.1
-/// cm against 36.2–46.7 cm), bound 3 cm. (Measured 2026-12-22, data/paper of the
-/// near-side capture of rocks, f6cb4d3.)
+/// (6 and 12 substeps, stream 1: inside these ranges, but A's VSO at 15.307 cm, 0.003
+/// cm under its range.) Bounds 5 sd around the shipped value, at least 0.005 cm. On
+/// the new physics (the soil force at every RK4 stage, a36a572; the ILC's D gain 1.6 by
+/// `iterdig tune`) the figures the README quoted before moved: the baseline ends at 27.6–27.7 cm on A, B (was 19–21.5), the VSO at 15.3–16.2,
+/// DLC 12.4–12.6, ILC 8.5–8.7 cm (were 12.7–13.6, 9.7–10.5, 6.5–7.6); and on C, D the
+/// ILC no longer ends with the learners at 0.17–0.22 cm but at 4.8–5.4 cm, above ct and
+/// the VSO (`the_ilc_ends_with_dlc_on_the_clay_cuts`, ignored with its numbers). On pass
+/// 1 the VSO is 5.95–15.25 cm ahead of the others on every stream and at 6 and 12
+/// substeps (29.8–33.1 cm against 36.2–47.5 cm), bound 3 cm. (Measured 2026-12-22.)
 /// (controller, last-pass RMS cm, bound cm).
 type EndValue = (ControllerKind, f64, f64);
 
@@ -145,37 +138,37 @@ fn replay_end_values_and_pass_one() {
         (
             "A",
             [
-                (Ct, 20.327, 0.006),
-                (Ilc, 7.083, 0.012),
-                (Dlc, 10.069, 0.005),
-                (Vso, 13.168, 0.95),
+                (Ct, 27.621, 0.007),
+                (Ilc, 8.538, 0.011),
+                (Dlc, 12.449, 0.007),
+                (Vso, 15.310, 1.73),
             ],
         ),
         (
             "B",
             [
-                (Ct, 19.474, 0.005),
-                (Ilc, 6.605, 0.011),
-                (Dlc, 9.692, 0.008),
-                (Vso, 12.769, 0.96),
+                (Ct, 27.698, 0.007),
+                (Ilc, 8.739, 0.017),
+                (Dlc, 12.613, 0.006),
+                (Vso, 15.334, 0.24),
             ],
         ),
         (
             "C",
             [
-                (Ct, 0.298, 0.005),
-                (Ilc, 0.173, 0.005),
-                (Dlc, 0.221, 0.005),
-                (Vso, 1.778, 0.59),
+                (Ct, 0.297, 0.005),
+                (Ilc, 4.803, 0.012),
+                (Dlc, 0.222, 0.005),
+                (Vso, 1.775, 0.61),
             ],
         ),
         (
             "D",
             [
-                (Ct, 0.301, 0.005),
-                (Ilc, 0.174, 0.005),
-                (Dlc, 0.224, 0.005),
-                (Vso, 1.722, 0.68),
+                (Ct, 0.300, 0.005),
+                (Ilc, 5.355, 0.013),
+                (Dlc, 0.223, 0.005),
+                (Vso, 1.725, 0.66),
             ],
         ),
     ];
@@ -190,12 +183,12 @@ fn replay_end_values_and_pass_one() {
             );
         }
         // "In the soft clay of C and D the baseline finishes the cut itself by pass 7–8
-        // (0.3 cm)": ct's pass 8 is 0.313–0.316 (C) and 0.311–0.313 cm (D) over encoder
-        // streams 1–8 (sd 0.0007, 0.0007 cm; the same at 6 and 12 substeps), pass 7 still
-        // 0.744–0.747 and 0.720–0.722 cm. Bound 5 sd, at least 0.005 cm.
+        // (0.3 cm)": ct's pass 8 is 0.312–0.315 (C) and 0.310–0.312 cm (D) over encoder
+        // streams 1–8 (sd 0.0010, 0.0008 cm; 0.3126, 0.3117 at 6 and 12 substeps), pass 7
+        // still 0.739–0.741 and 0.715–0.717 cm. Bound 5 sd, at least 0.005 cm.
         if let Some(p8) = match cut {
-            "C" => Some((0.314, 0.005)),
-            "D" => Some((0.313, 0.005)),
+            "C" => Some((0.313, 0.006)),
+            "D" => Some((0.312, 0.005)),
             _ => None,
         } {
             near(&format!("{cut} ct pass 8"), rms(Ct)[7], p8);
@@ -211,11 +204,12 @@ fn replay_end_values_and_pass_one() {
 }
 
 /// The VSO's pass in Table I should not depend on the encoder noise stream. It does:
-/// over streams 1–8 its minimum falls on pass 8, 10, 10, 10, 11, 11, 11, 10 of cut A,
-/// and on passes 8–12 (B), 8–12 (C) and 7–16 (D), while its RMS moves by ≤ 0.61 cm.
-/// (Measured 2026-12-22 on the data of the near-side capture of rocks, f6cb4d3.)
+/// over streams 1–8 its minimum falls on pass 10, 11, 8, 12, 10, 12, 9, 9 of cut A,
+/// and on passes 8–12 (B), 8–12 (C) and 7–16 (D), while its RMS moves by ≤ 0.81 cm
+/// (A 0.81, B 0.26, C 0.15, D 0.14). (Measured 2026-12-22 on the soil force at every
+/// RK4 stage, a36a572.)
 #[test]
-#[ignore = "numbers: the VSO minimum's pass is a draw of the encoder noise: cut A 8, 10, 10, 10, 11, 11, 11, 10 over streams 1–8 (sensors.seed), B 8–12, C 8–12, D 7–16, with the RMS within 0.61 cm; the README's VSO pass and DLC/ILC 'extra' columns are not reproducible"]
+#[ignore = "numbers: the VSO minimum's pass is a draw of the encoder noise: cut A 10, 11, 8, 12, 10, 12, 9, 9 over streams 1–8 (sensors.seed), B 8–12, C 8–12, D 7–16, with the RMS within 0.81 cm; the README's VSO pass and DLC/ILC 'extra' columns are not reproducible"]
 fn the_vso_minimum_falls_on_the_same_pass() {
     let base = Context::builtin().unwrap();
     let cuts = paper_cuts();
@@ -229,4 +223,21 @@ fn the_vso_minimum_falls_on_the_same_pass() {
     let passes: Vec<_> = (1..=3).map(pass).collect();
     println!("cut A, VSO pass over streams 1–3: {passes:?}");
     assert!(passes.iter().all(|p| *p == passes[0]), "{passes:?}");
+}
+
+/// The README's "the learners end at 0.17–0.22 cm" on the clay cuts C and D, for the
+/// ILC: it ends with DLC (within 0.05 cm of it). It does not on the new physics (the
+/// soil force at every RK4 stage, a36a572; ILC D gain 1.6): the ILC's last pass is
+/// 4.798–4.805 cm (C) and 5.349–5.355 cm (D) over encoder streams 1–8 (4.80, 5.35 at 6
+/// and 12 substeps) against DLC's 0.221–0.224 cm; its best is pass 9 (3.82, 4.10 cm)
+/// and it rises again over the later passes, above ct (0.30 cm) and the VSO (1.7–1.9 cm).
+#[test]
+#[ignore = "numbers: on C and D the ILC ends at 4.80 / 5.35 cm (streams 1–8: 4.798–4.805, 5.349–5.355; same at 6, 12 substeps), DLC at 0.22 cm; its best is pass 9 (3.82 / 4.10 cm), then it rises again"]
+fn the_ilc_ends_with_dlc_on_the_clay_cuts() {
+    for c in &reps()[2..] {
+        let last = |k: ControllerKind| *c.run(k).unwrap().rms_m.last().unwrap() * CM;
+        let (ilc, dlc) = (last(Ilc), last(Dlc));
+        println!("{}: ILC ends at {ilc:.3} cm, DLC at {dlc:.3} cm", c.cut);
+        assert!((ilc - dlc).abs() <= 0.05, "{}: ILC {ilc} DLC {dlc}", c.cut);
+    }
 }
