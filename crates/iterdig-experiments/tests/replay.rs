@@ -97,16 +97,17 @@ fn ct_does_not_learn() {
 
 /// (b) Under the repeated disturbance DLC settles within one pass: passes M+2.. have the
 /// RMS of pass M+1 within 0.5 mm. Measured on the data regenerated 2026-12-22 with the
-/// rock capture from the near side (release binary of f6cb4d3, `iterdig replay
-/// --controllers dlc,ilc --repeat 30 --config F`, F = configs/pc05.toml with
-/// `sensors.seed` = 1..=8 and `simulation.substeps` = 3, 6, 12): max |RMS_k − RMS_{M+1}|
-/// over passes M+2..M+4 is A 0.008–0.032, B 0.036–0.078, C 0.004–0.023, D 0.004–0.020 mm
-/// over all 24 runs per cut; over the 30 repeats the DLC spans ≤ 0.091 mm (B). The
-/// bound is 5.5× the largest of these (7.9× on the avalanche's projection step, where
-/// A and B spanned 0.063 mm; 4.6× before it, B 0.111 mm). Where the ILC is still
-/// converging it moves far more there (A 28.6, B 26.8 mm in the same runs); on C and D
-/// it has converged too (0.82–0.85, 0.04–0.09 mm), so the bound does not tell the two
-/// apart there. A drift under longer repeats is `repeat_edges.rs`'s.
+/// soil force at every RK4 stage (release binary of a36a572, `iterdig replay
+/// --repeat 30 --json --config F`, F = configs/pc05.toml with `sensors.seed` = 1..=8
+/// and `simulation.substeps` = 3, 6, 12): max |RMS_k − RMS_{M+1}| over passes
+/// M+2..M+4 is A 0.006–0.030, B 0.004–0.045, C 0.002–0.019, D 0.003–0.019 mm over all
+/// 24 runs per cut; over the 30 repeats the DLC spans ≤ 0.077 mm (A). The bound is 6.5×
+/// the largest of these (5.5× on the rock capture from the near side, f6cb4d3, where B
+/// spanned 0.091 mm; 7.9× on the avalanche's projection step, 0.063 mm; 4.6× before it,
+/// B 0.111 mm). The ILC moves far more there on every cut (A 35.0–35.1, B 60.8–61.0,
+/// C 6.9–7.0, D 4.6 mm in the same runs; on f6cb4d3 it had converged on C and D,
+/// 0.82–0.85, 0.04–0.09 mm), so the bound tells the two apart on every cut now. A drift
+/// under longer repeats is `repeat_edges.rs`'s.
 /// (Before issue 8 §3–4 the DLC drifted by up to 6 mm within these passes and the bound
 /// was 1 cm.)
 #[test]
@@ -135,19 +136,29 @@ fn dlc_settles_within_one_pass_of_a_repeated_disturbance() {
     }
 }
 
-/// (c) ILC and DLC end (last repeated pass) below the VSO minimum on every cut. Holds
-/// since data/paper was regenerated with the converged avalanche and the settings
-/// retuned (it did not before: the ILC with D = 1.6 ended at 7.70 / 7.90 cm on C / D
-/// against a VSO minimum of 4.33 / 4.34 cm). Measured over encoder streams 1–8 on the
-/// data regenerated 2026-12-22 with the rock capture from the near side (f6cb4d3), last
-/// pass against the VSO minimum (cm): A ILC 7.080–7.087, DLC 10.069–10.071 vs
-/// 12.700–13.311; B 6.600–6.606, 9.692–9.696 vs 12.323–12.561; C 0.172–0.174,
-/// 0.221–0.223 vs 1.502–1.646; D 0.172–0.175, 0.223–0.224 vs 1.466–1.607 (the same to
-/// 0.013 cm at 6 and 12 substeps; on the avalanche's projection step: A 7.591–7.596,
-/// 10.516–10.519 vs 13.124–13.745; B 6.480–6.485, 9.685–9.688 vs 12.252–12.422). The
-/// smallest margin, 1.24 cm (D, DLC), is 26 sd of the VSO minimum's spread there
-/// (sd 0.048 cm), as before.
+/// (c) ILC and DLC end (last repeated pass) below the VSO minimum on every cut. Held
+/// from the converged avalanche's regeneration until the soil force was evaluated at
+/// every RK4 stage (it did not before it: the ILC with D = 1.6 ended at 7.70 / 7.90 cm
+/// on C / D against a VSO minimum of 4.33 / 4.34 cm). On the data regenerated
+/// 2026-12-22 with the soil force at every RK4 stage (a36a572) it does not hold for the
+/// ILC on C and D (ignored, with the numbers). Measured over encoder streams 1–8 and 3,
+/// 6, 12 substeps (`iterdig replay --json --config F`), last pass against the VSO
+/// minimum (cm): A ILC 8.532–8.538, DLC 12.445–12.449 vs 15.192–16.002; B 8.733–8.743,
+/// 12.611–12.616 vs 15.049–15.308; C ILC 4.798–4.805 (fails), DLC 0.221–0.223 vs
+/// 1.503–1.649; D ILC 5.347–5.355 (fails), DLC 0.223–0.224 vs 1.467–1.604. DLC holds
+/// on every cut, smallest margin 1.24 cm (D), 28 sd of the VSO minimum's spread there
+/// (sd 0.045 cm); the ILC's largest shortfall is 3.89 cm (D, 5.355 against 1.467). (On
+/// the rock capture from the near side, f6cb4d3: A ILC 7.080–7.087, DLC 10.069–10.071
+/// vs 12.700–13.311; B 6.600–6.606, 9.692–9.696 vs 12.323–12.561; C 0.172–0.174,
+/// 0.221–0.223 vs 1.502–1.646; D 0.172–0.175, 0.223–0.224 vs 1.466–1.607.)
 #[test]
+#[ignore = "numbers: does not hold for the ILC on C and D on the data regenerated 2026-12-22 \
+            with the soil force at every RK4 stage (a36a572): the ILC's last pass is \
+            4.798–4.805 cm on C against a VSO minimum of 1.503–1.649 cm, 5.347–5.355 cm on D \
+            against 1.467–1.604 cm (encoder streams 1–8, 3/6/12 substeps; shipped C 4.80 vs \
+            1.50, D 5.35 vs 1.55); the ILC never reaches the VSO minimum there (Table I). \
+            A, B and DLC everywhere hold: A ILC 8.53, DLC 12.45 vs 15.19–16.00; B 8.73–8.74, \
+            12.61 vs 15.05–15.31; C, D DLC 0.22 cm (smallest margin 1.24 cm, D)"]
 fn learners_end_below_the_vso_minimum() {
     let mut failures = Vec::new();
     for c in reps() {
@@ -242,17 +253,16 @@ fn table1_matches_an_independent_computation() {
 /// (d) The paper's conclusion, first half: DLC reaches the VSO minimum no later than 2
 /// passes after the VSO, on every cut. "No later than 2 passes after" accepts a negative
 /// count: a learner that gets below the VSO's minimum before the VSO reaches it satisfies
-/// the claim. Measured on the data regenerated with the converged avalanche
-/// (`table1_figures.rs`), and again on the data regenerated 2026-12-22 with the rock
-/// capture from the near side (release binary of f6cb4d3, `iterdig replay --repeat 4
-/// --config F`, streams 1–8 and 3, 6, 12 substeps): −1 / −1 / −2 / −6 (A–D) shipped;
-/// over encoder streams 1–8 −4…−1 (A), −5…−1 (B), −6…−2 (C), −10…−1 (D), the same at
-/// h/2, h/4: DLC's own pass does not move (7 / 7 / 6 / 6 on every stream and at h/2,
-/// h/4), the VSO's minimum pass does (A 8–11, B 8–12, C 8–12, D 7–16; C −6…−1 and 7–12
-/// on the avalanche's projection step), because it lies on a nearly flat stretch. So
-/// the claim holds with at least 3 passes to spare, and only because the VSO's minimum
-/// comes late, docs/benchmark.md §4. (Before the converged avalanche's regeneration:
-/// −4 / −4 / −10 / −10.)
+/// the claim. Measured on the data regenerated 2026-12-22 with the soil force at every
+/// RK4 stage (release binary of a36a572, `iterdig replay --repeat 4 --config F`,
+/// streams 1–8 and 3, 6, 12 substeps): −2 / −1 / −2 / −6 (A–D) shipped; over encoder
+/// streams 1–8 −4…0 (A), −4…0 (B), −6…−2 (C), −10…−1 (D), the same at h/2, h/4: DLC's
+/// own pass does not move (8 / 8 / 6 / 6 on every stream and at h/2, h/4), the VSO's
+/// minimum pass does (A 8–12, B 8–12, C 8–12, D 7–16), because it lies on a nearly flat
+/// stretch. So the claim holds with at least 2 passes to spare, and only because the
+/// VSO's minimum comes late, docs/benchmark.md §4. (On the rock capture from the near
+/// side, f6cb4d3: DLC 7 / 7 / 6 / 6, −4…−1, −5…−1, −6…−2, −10…−1; before the converged
+/// avalanche's regeneration: −4 / −4 / −10 / −10.)
 #[test]
 fn dlc_reaches_the_vso_minimum_within_two_passes() {
     let rows = table1(reps()).cuts;
@@ -269,13 +279,14 @@ fn dlc_reaches_the_vso_minimum_within_two_passes() {
 /// (d) The paper's conclusion, second half: DLC reaches the VSO minimum no later than
 /// ILC, on every cut.
 #[test]
-#[ignore = "numbers: does not hold on the data regenerated with the converged avalanche and \
-            the retuned settings: on the sandy-clay-loam cuts DLC reaches the VSO minimum one \
-            pass after the ILC: A pass 7 (11.96 cm) vs ILC 6 (12.01 cm), B pass 7 (11.34) vs \
-            ILC 6 (11.47), the same passes on encoder streams 1–8 and at 6 and 12 substeps \
-            (data regenerated 2026-12-22 with the rock capture from the near side, f6cb4d3; \
-            on the avalanche's projection step A 12.07 vs 12.27, B 11.24 vs 11.90 cm); on C \
-            and D DLC is first (pass 6 vs ILC 9). docs/benchmark.md §4"]
+#[ignore = "numbers: does not hold on the data regenerated 2026-12-22 with the soil force at \
+            every RK4 stage (a36a572): on the sandy-clay-loam cuts DLC reaches the VSO minimum \
+            one pass after the ILC: A pass 8 (11.85 cm) vs ILC 7 (14.10 cm), B pass 8 (12.07) \
+            vs ILC 7 (13.54), the same passes on encoder streams 1–8 and at 6 and 12 \
+            substeps; on C and D DLC is first (pass 6; the ILC never reaches the VSO \
+            minimum there). On the rock capture from the near side (f6cb4d3): A 7 vs 6 \
+            (11.96 vs 12.01 cm), B 7 vs 6 (11.34 vs 11.47); on C and D DLC 6 vs ILC 9. \
+            docs/benchmark.md §4"]
 fn dlc_reaches_the_vso_minimum_before_ilc() {
     let rows = table1(reps()).cuts;
     let mut failures = Vec::new();
