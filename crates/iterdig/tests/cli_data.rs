@@ -280,9 +280,10 @@ fn field_writes_exactly_its_three_files() {
     let log = iterdig_io::read_field_log(out.join("field_log.csv")).unwrap();
     assert_eq!(log.passes.len(), 2);
     // clamped_fraction recounted from the written commands (an independent oracle):
-    // pass 1 of this site saturates the stick and bucket valves (measured 0.53 on the
-    // rock capture from the near side, f6cb4d3, as on the avalanche's projection step;
-    // 0.45 before it).
+    // pass 1 of this site saturates the stick and bucket valves (measured 0.53, 0.526,
+    // with the soil force at every RK4 stage, a36a572, 2026-12-22; 0.53 on the rock
+    // capture from the near side, f6cb4d3, and on the avalanche's projection step; 0.45
+    // before it).
     for (k, p) in log.passes.iter().enumerate() {
         let at_stop =
             p.u.iter()
@@ -495,12 +496,14 @@ fn live_trench_and_tune_give_the_same_bytes_with_one_and_two_threads() {
 /// Live-trial values (not only their shape): every site is dug by each controller from
 /// the same seed, and before their first update the learners send what `ct` sends
 /// (F·r + C(e), nothing learned yet), so pass 1 has the same RMS bits for ct, ilc and
-/// dlc on every site; pass 2 differs once they have learned. Measured (2 sites; on the
-/// rock capture from the near side, f6cb4d3, 2026-12-22): pass 1 equal to the bit (47.1
-/// and 39.1 cm), pass 2 ct 41.0/27.1 cm, ilc 40.1/28.5 cm, dlc 38.7/26.9 cm (on the
-/// avalanche's projection step the same but dlc 38.8/26.2 cm; before it: ct 40.7/25.1,
-/// ilc 38.9/21.7, dlc 38.5/24.9 cm). A controller that learned from the wrong site, a
-/// per-controller site seed, or a learner whose first pass is not ct fails.
+/// dlc on every site; pass 2 differs once they have learned. Measured (2 sites; with the
+/// soil force at every RK4 stage, a36a572, 2026-12-22): pass 1 equal to the bit (47.2
+/// and 40.1 cm), pass 2 ct 42.6/31.6 cm, ilc 41.1/22.7 cm, dlc 39.8/26.7 cm (on the rock
+/// capture from the near side, f6cb4d3: pass 1 47.1/39.1 cm, pass 2 ct 41.0/27.1, ilc
+/// 40.1/28.5, dlc 38.7/26.9 cm; on the avalanche's projection step the same but dlc
+/// 38.8/26.2 cm; before it: ct 40.7/25.1, ilc 38.9/21.7, dlc 38.5/24.9 cm). A controller
+/// that learned from the wrong site, a per-controller site seed, or a learner whose
+/// first pass is not ct fails.
 #[test]
 fn live_learners_start_as_ct_on_the_same_sites() {
     let v = json_of(&argv(
