@@ -93,8 +93,8 @@ def test_dlc_as_a_policy_is_the_rust_dlc(shipped_settings_without_q_filters):
     `iterdig replay --controllers dlc` with the same settings (the shipped ones without
     the Q-filter, which the policy does not apply) to 1e-9 m. An independent path: the
     policy sees only the observation (error, u_sent), and the env's action bound is
-    raised so that it never clips (the policy asks for up to 1.38 on cut A, 1.36–1.40
-    over encoder seeds 1–8, beyond the default bound 1; 1.45 on the previous data)."""
+    raised so that it never clips (the policy asks for up to 1.39 on cut A, 1.27–1.39
+    over encoder seeds 1–8, beyond the default bound 1; 1.38 on the previous data)."""
     m = iterdig.Machine.builtin()
     env = iterdig.gym.PassLearningEnv(CUT_A, machine=m, action_bound=10.0)
     got, a_max = dlc_policy_episode(env, m)
@@ -113,19 +113,21 @@ def test_dlc_as_a_policy_learns():
     ends far below the zero-action policy (`ct`, the same passes without learning).
 
     Measured over encoder seeds 1–8 (``reset(seed=s)``; 1 is the machine file's), on the
-    data regenerated with rocks captured from the near side only (2026-12-22, f6cb4d3,
-    docs/soil.md §4): pass 1 46.649–46.654 cm, last pass 12.60–13.02 cm, last/first
-    0.2700–0.2792 (mean 0.2756, sd 0.0029 with n − 1); ct's last pass 20.325–20.328 cm,
-    DLC/ct at the last pass 0.620–0.641 (mean 0.633, sd 0.0066). Half the step (6
-    substeps, seeds 1–3) moves last/first by ≤ 0.0002 and DLC/ct by ≤ 0.0004. Bounds ≈
-    mean ± 4.5 sd, rounded outward: last/first in [0.262, 0.289], DLC/ct ≤ 0.663. (On
-    the previous data, the avalanche's projection step of 2026-12-22: last/first
-    0.2799–0.2895, mean 0.2865, sd 0.0032, DLC/ct 0.607–0.628, mean 0.622, sd 0.0069,
-    against a ct that ended at 21.49 cm; bounds [0.272, 0.301] and 0.653. On the
-    converged avalanche of 2026-12-16: last/first 0.2807–0.2901, DLC/ct 0.615–0.636
-    against 21.29 cm; bounds [0.273, 0.300] and 0.66. Before that: last/first
-    0.2693–0.2840, DLC/ct 0.483–0.510 against 26.0 cm; bounds [0.254, 0.294] and
-    0.53.)"""
+    data regenerated with the soil force at every RK4 stage and the ILC's D gain 1.6
+    (2026-12-22, a36a572, docs/model.md §8): pass 1 47.474–47.478 cm, last pass
+    14.33–14.97 cm, last/first 0.3017–0.3153 (mean 0.3107, sd 0.0047 with n − 1); ct's
+    last pass 27.618–27.622 cm, DLC/ct at the last pass 0.519–0.542 (mean 0.534, sd
+    0.0081). Half the step (6 substeps, seeds 1–3) moves last/first by ≤ 0.00014 and
+    DLC/ct by ≤ 0.00025. Bounds ≈ mean ± 4.5 sd, rounded outward: last/first in
+    [0.289, 0.332], DLC/ct ≤ 0.571. (On the previous data, rocks captured from the near
+    side only, f6cb4d3: last/first 0.2700–0.2792, mean 0.2756, sd 0.0029, DLC/ct
+    0.620–0.641, mean 0.633, sd 0.0066, against a ct that ended at 20.33 cm; bounds
+    [0.262, 0.289] and 0.663. On the avalanche's projection step of 2026-12-22:
+    last/first 0.2799–0.2895, DLC/ct 0.607–0.628 against 21.49 cm; bounds [0.272, 0.301]
+    and 0.653. On the converged avalanche of 2026-12-16: last/first 0.2807–0.2901,
+    DLC/ct 0.615–0.636 against 21.29 cm; bounds [0.273, 0.300] and 0.66. Before that:
+    last/first 0.2693–0.2840, DLC/ct 0.483–0.510 against 26.0 cm; bounds [0.254, 0.294]
+    and 0.53.)"""
     m = iterdig.Machine.builtin()
     env = iterdig.gym.PassLearningEnv(CUT_A, machine=m, action_bound=10.0)
     for seed in (1, 2, 3):
@@ -136,8 +138,8 @@ def test_dlc_as_a_policy_learns():
             obs, r, term, _, _ = env.step(np.zeros_like(obs["u_sent"]))
             ct_last = -r
         ratio = rms[-1] / rms[0]
-        assert 0.262 <= ratio <= 0.289, f"seed {seed}: last/first {ratio:.4f}"
-        assert rms[-1] <= 0.663 * ct_last, f"seed {seed}: DLC {rms[-1]:.4f} m, ct {ct_last:.4f} m"
+        assert 0.289 <= ratio <= 0.332, f"seed {seed}: last/first {ratio:.4f}"
+        assert rms[-1] <= 0.571 * ct_last, f"seed {seed}: DLC {rms[-1]:.4f} m, ct {ct_last:.4f} m"
 
 
 def test_vector_env_equals_single_envs():

@@ -2,11 +2,12 @@
 
 Oracle: the iterdig CLI's `replay --json` with the shipped settings minus the
 Q-filters. Tolerance 1e-9 m on every pass's RMS (the issue's bound). The measured
-difference on the data of f6cb4d3 (rocks captured from the near side, 2026-12-22): 0 for
-the DLC (bitwise, all four cuts), ≤ 5.6e-16 m for the PD-ILC (cut C; A 3.9e-16, B 2.5e-16,
-D 1.7e-16 m), floating-point association of the Python law's sums; on the avalanche's
-projection step 0 and ≤ 2.0e-15 m (cut A); before it ≤ 3e-16 m (association of
-u0 + (u_sent − F·y)).
+difference on the data of a36a572 (the soil force at every RK4 stage, the ILC's D gain
+1.6, 2026-12-22): 0 for the DLC (bitwise, all four cuts), ≤ 1.1e-15 m for the PD-ILC
+(cut A; B 3.6e-16, C 2.2e-16, D 1.4e-16 m), floating-point association of the
+Python law's sums; on the near-side rock capture (f6cb4d3, D gain 0.8) 0 and ≤ 5.6e-16 m
+(cut C); on the avalanche's projection step 0 and ≤ 2.0e-15 m (cut A); before it
+≤ 3e-16 m (association of u0 + (u_sent − F·y)).
 """
 
 from __future__ import annotations
