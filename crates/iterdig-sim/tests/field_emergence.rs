@@ -35,16 +35,16 @@ struct Run {
 }
 
 /// Passes of the Fig. 1 experiment. The paper shows 8; the plateau needs passes after
-/// the collapse to the floor, which comes at pass 9 at the shipped step (on stream 5 it
-/// ends at pass 10) and at pass 10 at h/2 and h/4 (on stream 6 at h/2 and stream 2 at
-/// h/4 it ends at pass 11): four more passes measure it as a mean of four gains instead
-/// of one.
+/// the collapse to the floor, which comes at pass 10 at the shipped step and at h/2 and
+/// h/4 (every stream but stream 3 at the shipped step, where it ends at pass 11; pass 9
+/// on soil seed 9): four more passes measure it as a mean of four gains instead of one.
 const PASSES: usize = 14;
 
 /// `passes` passes of `ct` in sandy clay loam with the shipped machine, but for the
-/// solver's substeps and the soil seed.
-fn run(passes: usize, substeps: usize, soil_seed: u64) -> Run {
-    let cfg = MachineConfig::builtin();
+/// solver's substeps, the soil seed and the encoders' noise stream (`sensors.seed`).
+fn run(passes: usize, substeps: usize, soil_seed: u64, stream: u64) -> Run {
+    let mut cfg = MachineConfig::builtin();
+    cfg.sensors.seed = stream;
     let m = cfg.machine();
     let r = cut_reference(&m.arm, &cfg.path).unwrap();
     let soil = load_preset("sandy-clay-loam").unwrap();
@@ -98,7 +98,8 @@ fn run(passes: usize, substeps: usize, soil_seed: u64) -> Run {
 /// The shipped run (3 substeps, soil seed 7), computed once for the tests that read it.
 fn shipped() -> &'static Run {
     static RUN: OnceLock<Run> = OnceLock::new();
-    RUN.get_or_init(|| run(PASSES, MachineConfig::builtin().simulation.substeps, 7))
+    let cfg = MachineConfig::builtin();
+    RUN.get_or_init(|| run(PASSES, cfg.simulation.substeps, 7, cfg.sensors.seed))
 }
 
 fn mm(r: &Run) -> Vec<f64> {
@@ -106,36 +107,38 @@ fn mm(r: &Run) -> Vec<f64> {
 }
 
 /// Measured (mm; streams 1–8 at h | h/2 | h/4, streams 1–8 each | soil seeds 1–12),
-/// re-measured 2026-12-22 on the near-side capture of rocks (f6cb4d3):
+/// re-measured 2026-12-22 on the soil force at every RK4 stage (a36a572):
 ///
 /// | quantity | shipped | streams 1–8 | h/2 | h/4 | soil seeds |
 /// |---|---|---|---|---|---|
-/// | pass 1 | 470.3 | 465.7–470.8 (sd 1.69) | 471.9–477.9 | 474.2–476.8 | 469.7–506.4 |
-/// | pass 8 | 212.1 | 201.7–224.3 (sd 7.44) | 273.8–290.5 | 289.8–301.4 | 50.1–265.5 |
-/// | pass 9 | 39.9 | 38.8–52.2 (sd 4.45) | 148.5–231.5 | 184.2–234.4 | 35.5–134.4 |
-/// | pass 10 | 32.9 | 32.9–33.5 (sd 0.21) | 36.8–63.5 | 39.7–79.5 | 32.9–35.9 |
-/// | pass 14 | 28.38 | 27.18–28.86 (sd 0.54) | 25.84–28.34 | 26.22–28.61 | 26.82–29.10 |
-/// | smallest gain, passes 1–10 | 7.04 | 5.55–18.42 (sd 4.22) | 11.8–17.4 | 11.9–15.2 | 2.12–19.89 |
-/// | largest rise, passes 10–14 | −0.72 | −0.72–0.09 (sd 0.34) | −1.57–0.24 | −0.93–0.40 | −1.06–−0.03 |
-/// | gain per pass 10–14 / per pass 1–10 | 0.023 | 0.022–0.031 (sd 0.0031) | 0.047–0.203 | 0.058–0.297 | 0.023–0.036 |
-/// | floor excess after pass 14 | 22.6 | 21.1–23.2 (sd 0.71) | 19.5–21.8 | 19.0–22.3 | 20.9–24.8 |
+/// | pass 1 | 473.9 | 473.5–475.8 (sd 0.78) | 466.7–477.1 | 461.0–475.8 | 473.9–513.3 |
+/// | pass 8 | 288.2 | 284.8–298.1 (sd 5.05) | 287.5–305.2 | 274.4–302.1 | 182.2–341.4 |
+/// | pass 9 | 210.9 | 178.9–240.6 (sd 21.3) | 195.4–238.1 | 190.0–225.9 | 38.1–233.9 |
+/// | pass 10 | 38.9 | 38.9–128.7 (sd 31.5) | 39.5–43.3 | 37.4–43.5 | 33.2–49.3 |
+/// | pass 14 | 26.13 | 24.14–28.31 (sd 1.52) | 24.67–27.91 | 25.54–28.48 | 26.13–29.39 |
+/// | smallest gain, passes 1–10 | 11.75 | 10.53–15.69 (sd 1.64) | 9.62–13.51 | 9.75–14.54 | 4.81–15.20 |
+/// | largest rise, passes 10–14 | −1.11 | −1.66–0.25 (sd 0.57) | −1.00–0.16 | −1.71–0.58 | −1.11–0.22 |
+/// | gain per pass 10–14 / per pass 1–10 | 0.066 | 0.058–0.658 (sd 0.21) | 0.066–0.090 | 0.051–0.084 | 0.024–0.098 |
+/// | floor excess after pass 14 | 20.5 | 15.6–22.7 (sd 2.23) | 17.9–21.3 | 19.0–22.5 | 19.8–24.9 |
 ///
-/// (Before the near-side capture the shipped run gave 470.3, 173.1, 35.9, 32.4,
-/// 24.62 mm, pass 14's sd 1.23 mm, and 16.9 mm of floor excess.) The shape (improves,
-/// then plateaus short of the floor) holds over 14 passes on every stream and soil seed
-/// at the shipped step; at h/2 and h/4 it holds on 14 of the 16 streams, while on
-/// stream 6 at h/2 and stream 2 at h/4 the collapse to the floor ends only at pass 11
-/// (63.5 and 79.5 mm at pass 10) and the late gain is 0.20 and 0.30 of the early one
-/// (the ordering, the rise and the floor excess hold there too). Over 10 passes the
-/// shape does not hold (the ignored test below). The values of passes 1 and 14 are
-/// bounded by 5 sd of the encoder-noise spread around the shipped value (pass 14: reset
-/// by that rule to ±2.7 mm around 28.38 mm, from ±6.1 mm around 24.62 mm). Every step
-/// lies inside both bands (the closest, pass 14 of stream 4 at h/2, 0.16 mm inside),
-/// although the step moves the plateau by up to 2.6 mm on one stream (stream 6, h/2)
-/// and pass 1 by up to 12.1 mm (stream 5, h/2); the soil seeds lie inside the pass-14
-/// band but seeds 2 and 9 not inside the pass-1 band (506.4, 481.7 mm): pass 1 is the
-/// shipped site's. Since the soil fix of 2026-12-16 (before it, 20 passes wandered
-/// ±2 cm from pass 12).
+/// (Before the per-stage force, with the force held over each substep, the shipped run
+/// gave 470.3, 212.1, 39.9, 32.9, 28.38 mm, pass 14's sd 0.54 mm, and 22.6 mm of floor
+/// excess: the collapse to the floor came a pass earlier at the shipped step than at
+/// h/2, h/4; now it comes at pass 10 at all three.) The shape (improves, then plateaus
+/// short of the floor) holds over 14 passes on every stream, step and soil seed in its
+/// ordering, rise and floor excess; the late gain is below a tenth of the early one on
+/// 39 of the 40 runs but not on stream 3 at the shipped step (0.658: its collapse ends
+/// at pass 11, 128.7 mm at pass 10), so that claim is no longer asserted (the ignored
+/// test below). Over 10 passes the plateau does not hold (ignored, below). The values
+/// of passes 1 and 14 are bounded by 5 sd of the encoder-noise spread around the
+/// shipped value (reset by that rule: pass 1 to ±3.9 mm around 473.9 mm, from ±8.5 mm
+/// around 470.3 mm; pass 14 to ±7.6 mm around 26.13 mm, from ±2.7 mm around 28.38 mm).
+/// Every step and soil seed lies inside the pass-14 band (the closest, soil seed 10,
+/// 4.4 mm inside; the step moves pass 14 by −2.8 to +2.4 mm); pass 1 holds at the
+/// shipped step only: the step moves it by −13.4 to +2.9 mm, and stream 8 at h/2,
+/// streams 4, 5, 8 at h/4 (466.7, 465.9, 467.8, 461.0 mm) and soil seeds 2 and 9
+/// (513.3, 482.4 mm) lie outside its band. Since the soil fix of 2026-12-16 (before it,
+/// 20 passes wandered ±2 cm from pass 12).
 #[test]
 fn fig1_convergence_slows_and_the_cut_stays_short_of_the_profile() {
     let r = shipped();
@@ -148,60 +151,87 @@ fn fig1_convergence_slows_and_the_cut_stays_short_of_the_profile() {
     );
     // The first pass in undisturbed soil and the level of the plateau, ±5 sd of the
     // streams: a change of the soil, the arm or the controller that moves them by more
-    // than the encoder noise fails (the 2× supply gives 253 mm and 15 mm).
-    assert!((e[0] - 0.4703).abs() <= 0.0085, "pass 1: {mm:?}");
-    assert!((e[n - 1] - 0.02838).abs() <= 0.0027, "pass {n}: {mm:?}");
+    // than the encoder noise fails (the 2× supply gives 254.2 mm and 13.0 mm; 0.9×,
+    // 0.8×, 0.7× the supply pressure give 34.0, 360.6 and 346.1 mm at pass 14).
+    assert!((e[0] - 0.4739).abs() <= 0.0039, "pass 1: {mm:?}");
+    assert!((e[n - 1] - 0.02613).abs() <= 0.0076, "pass {n}: {mm:?}");
     // It improves on every pass up to the collapse to the floor: smallest gain over
-    // passes 1–10 measured 2.12 mm anywhere (soil seed 9), 7.04 mm shipped; 5 sd of the
-    // streams below the shipped gain is −14.1 mm (the sd, 4.22 mm, comes from where the
-    // collapse falls: 18.4 mm on stream 5, 5.5–10.3 mm on the others), so this strict
-    // ordering, which held on every run measured, has a margin of 1.7 sd. Catches a soil
-    // that forgets the terrain (rebuilt before every pass: the RMS stays at 463–471 mm
-    // and rises by up to 3.2 mm).
+    // passes 1–10 measured 4.81 mm anywhere (soil seed 9), 11.75 mm shipped; 5 sd of the
+    // streams below the shipped gain is 3.55 mm (sd 1.64 mm), so this strict ordering,
+    // which held on every run measured, has a margin of 7.2 sd. Catches a soil that
+    // forgets the terrain (rebuilt before every pass: the RMS stays at 466.6–475.8 mm
+    // and rises by up to 7.9 mm) and 0.7× the supply (pass 9 rises by 0.7 mm).
     assert!(e[..10].windows(2).all(|w| w[1] < w[0]), "{mm:?}");
-    // Then it stalls: no pass 11–14 is worse than the one before by 0.6 mm (largest
-    // rise measured 0.40 mm, at h/4; the shipped −0.72 + 4 sd of the streams (0.34) =
-    // 0.64 mm, reset by that rule from 1.5 mm = −1.28 + 4 × 0.68 before the near-side
-    // capture; the forgetful soil rises by 5.3 mm) ...
-    assert!(e[9..].windows(2).all(|w| w[1] < w[0] + 0.0006), "{mm:?}");
-    // ... and the convergence has vanished: passes 10–14 gain on average less than a
-    // tenth of the mean gain of passes 1–10 (measured 0.022–0.036 over the streams and
-    // soil seeds at the shipped step, 0.047–0.088 on 14 of the 16 streams at h/2, h/4;
-    // 0.20 and 0.30 on the two whose collapse ends at pass 11, so this holds at the
-    // shipped 3 substeps only). Catches a cut still converging at pass 10: with 0.9×,
-    // 0.8×, 0.7× the supply pressure the collapse comes at passes 11–12, at pass 14 or
-    // not within 14 passes, and this ratio is 1.71, 2.78, 0.49.
-    let mean_gain = (e[0] - e[9]) / 9.0;
-    let late_gain = (e[9] - e[n - 1]) / (n - 10) as f64;
-    assert!(
-        late_gain < 0.1 * mean_gain,
-        "gain per pass 10–{n} {late_gain:.4} m vs 1–10 {mean_gain:.4} m: {mm:?}"
-    );
-    // The cut is not finished: the floor stays above the profile by > 15 mm on average
-    // (19.0–24.8 mm measured anywhere, less 20 %: reset by that rule from 13 mm, when
-    // the smallest was 16.4 mm). The arm's force limit keeps it there: twice the 70 bar
-    // supply leaves 6.0 mm. (Compaction does not: with the compaction rate 0 the run is
-    // the same shape, 26.8 mm at pass 14, 19.2 mm excess.)
-    assert!(r.excess > 0.015, "floor excess {:.4} m", r.excess);
+    // Then it stalls: no pass 11–14 is worse than the one before by 1.2 mm (largest
+    // rise measured 0.58 mm, at h/4; the shipped −1.11 + 4 sd of the streams (0.57) =
+    // 1.18 mm, reset by that rule from 0.6 mm = −0.72 + 4 × 0.34 before the per-stage
+    // force; the forgetful soil rises by 7.9 mm).
+    assert!(e[9..].windows(2).all(|w| w[1] < w[0] + 0.0012), "{mm:?}");
+    // The cut is not finished: the floor stays above the profile by > 12 mm on average
+    // (15.6–24.9 mm measured anywhere, less 20 %: reset by that rule from 15 mm, when
+    // the smallest was 19.0 mm). The arm's force limit keeps it there: twice the 70 bar
+    // supply leaves 4.2 mm. (Compaction does not: with the compaction rate 0 the run is
+    // the same shape, 25.9 mm at pass 14, 19.8 mm excess, against 26.1 and 20.5 mm; it
+    // fails the pass-1 band only: 484.4 mm.)
+    assert!(r.excess > 0.012, "floor excess {:.4} m", r.excess);
+}
+
+/// The convergence gone after pass 10: passes 10–14 gain on average less than a tenth
+/// of the mean gain of passes 1–10, which the Fig. 1 test above asserted of the shipped
+/// run until the soil force was evaluated at every RK4 stage (a36a572). Measured there:
+/// 0.066 shipped, 0.058–0.078 on the other streams at h, 0.051–0.090 on streams 1–8 at
+/// h/2 and h/4, 0.024–0.098 on soil seeds 1–12, but 0.658 on stream 3 at the shipped step, whose
+/// collapse to the floor ends at pass 11 (240.6 → 128.7 → 31.5 mm at passes 9–11): at
+/// the shipped step the claim is a draw of the encoder noise. It caught a cut still
+/// converging at pass 10 (0.9×, 0.8×, 0.7× the supply pressure: the collapse at pass 13
+/// or not within 14 passes, ratio 3.60, 0.60, 0.23); the pass-14 band above catches
+/// those now.
+#[test]
+#[ignore = "numbers: gain per pass 10–14 / per pass 1–10 is 0.066 shipped and 0.058–0.078 on \
+            the other streams 1–8 at 3 substeps but 0.658 on stream 3 (collapse ends at pass 11: 128.7 mm at \
+            pass 10), 0.051–0.090 at 6 and 12 substeps (streams 1–8), 0.024–0.098 on soil seeds 1–12"]
+fn fig1_the_convergence_has_vanished_after_pass_ten() {
+    let cfg = MachineConfig::builtin();
+    let mut failures = vec![];
+    for stream in 1..=8 {
+        let r = run(PASSES, cfg.simulation.substeps, 7, stream);
+        let e = &r.rms;
+        let n = e.len();
+        let mean_gain = (e[0] - e[9]) / 9.0;
+        let late_gain = (e[9] - e[n - 1]) / (n - 10) as f64;
+        println!(
+            "stream {stream}: gain per pass 10–{n} / 1–10 {:.3}: {:?}",
+            late_gain / mean_gain,
+            mm(&r)
+        );
+        if late_gain >= 0.1 * mean_gain {
+            failures.push((stream, late_gain / mean_gain));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
 }
 
 /// The plateau reached within 10 passes (the last pass gains less than a fifth of the
 /// mean gain of the passes before it), which this test asserted until issue 14 measured
-/// it: at the shipped step it holds on 7 of the encoder streams 1–8 (ratio 0.104–0.194)
-/// but not on stream 5 (0.371: its collapse, 220 → 52 → 33 mm, spans passes 9 and 10),
-/// nor at h/2 or h/4, where the collapse to the floor is the tenth pass, nor on soil
-/// seed 2.
+/// it. On the soil force at every RK4 stage (a36a572) it holds nowhere at the shipped
+/// site: the collapse to the floor is the tenth pass at the shipped step too (pass 9
+/// 178.9–240.6 mm, pass 10 38.9–128.7 mm over streams 1–8), as at h/2 and h/4; of the
+/// soil seeds only seed 9 (collapse at pass 9) holds.
 #[test]
-#[ignore = "numbers: last gain / mean gain at pass 10 is 0.104–0.371 over streams 1–8 at 3 substeps \
-            (0.371 on stream 5, 0.104–0.194 on the others), 2.70–5.46 at 6 and 3.96–6.27 at 12 \
-            substeps (streams 1–8: the drop from 149–234 to 37–79 mm is pass 9 → 10 there, pass 8 → 9 \
-            at h) and 2.14 on soil seed 2 (0.038–0.131 on 1–12 otherwise); over 14 passes the plateau \
-            holds at the shipped step everywhere (0.022–0.036 of the mean gain), at h/2, h/4 on 14 of \
-            16 streams (0.047–0.088; 0.20 and 0.30 on the two whose collapse ends at pass 11)"]
+#[ignore = "numbers: last gain / mean gain at pass 10 is 3.79–5.65 over streams 1–8 at 3 substeps, \
+            4.47–6.57 at 6 and 4.23–5.86 at 12 substeps (streams 1–8: the drop from 179–241 mm is \
+            pass 9 → 10 at every step) and 5.28 on soil seed 2 (2.76–5.23 on 1–12 otherwise, 0.087 on \
+            seed 9); over 14 passes the late gain is 0.024–0.098 of the mean gain everywhere but \
+            stream 3 at 3 substeps (0.658)"]
 fn fig1_the_plateau_is_reached_within_ten_passes() {
     let mut failures = vec![];
     for (substeps, soil_seed) in [(3, 7), (6, 7), (12, 7), (3, 2)] {
-        let r = run(10, substeps, soil_seed);
+        let r = run(
+            10,
+            substeps,
+            soil_seed,
+            MachineConfig::builtin().sensors.seed,
+        );
         let e = &r.rms;
         let mean_gain = (e[0] - e[8]) / 8.0;
         let last_gain = e[8] - e[9];
@@ -218,11 +248,11 @@ fn fig1_the_plateau_is_reached_within_ten_passes() {
 }
 
 /// Measured over the 14 passes (streams 1–8 at h | h/2, h/4 | soil seeds 1–12;
-/// re-measured 2026-12-22 on the near-side capture of rocks, f6cb4d3):
-/// |terrain lost − dumped| ≤ 1.4e-15 of the section mass (~4500 kg) everywhere; the
+/// re-measured 2026-12-22 on the soil force at every RK4 stage, a36a572):
+/// |terrain lost − dumped| ≤ 1.6e-15 of the section mass (~4500 kg) everywhere; the
 /// bucket is full on most passes, at most 7.1e-15 kg (one ulp of 56 kg) above C·ρ_loose;
-/// total dumped 428.1 kg shipped, 420.4–430.6 (sd 3.69) | 419.1–433.5, 418.8–431.1 |
-/// 409.2–428.1 kg (before: 427.7 kg shipped, sd 3.30).
+/// total dumped 423.1 kg shipped, 417.7–426.9 (sd 3.03) | 421.1–425.9, 417.2–425.0 |
+/// 404.6–425.0 kg (before: 428.1 kg shipped, sd 3.69).
 #[test]
 fn material_is_conserved_in_the_section() {
     let r = shipped();
@@ -230,7 +260,7 @@ fn material_is_conserved_in_the_section() {
     let loose = load_preset("sandy-clay-loam").unwrap().loose;
     let mut total = 0.0;
     for (k, &(section, lost, dumped)) in r.mass.iter().enumerate() {
-        // round-off of the terrain's sums: 1e-14 of the section mass, 7× the largest
+        // round-off of the terrain's sums: 1e-14 of the section mass, 6× the largest
         // measured; any soil not booked (a leak of 5e-11 kg) fails
         assert!(
             (lost - dumped).abs() <= 1e-14 * section,
@@ -250,11 +280,11 @@ fn material_is_conserved_in_the_section() {
     }
     // the 60 cm × ~1 m × 0.45 m cut (~0.24 m³ ≈ 420 kg) takes 14 passes of a 56 kg
     // bucket that leaves a 2 cm floor: 5 sd of the streams around the shipped total
-    // (reset by that rule: 18 kg around 428.1 kg, from 17 kg around 427.7 kg). A
-    // bucket that keeps less of its load, or an arm that cuts deeper (2× supply:
-    // 371.6 kg), fails; the step moves it by −7.7 to +10.7 kg (within the bound); soil
-    // seed 8 (409.2 kg) lies outside it: the total is the shipped site's.
-    assert!((total - 428.1).abs() <= 18.0, "{total} kg");
+    // (reset by that rule: 15 kg around 423.1 kg, from 18 kg around 428.1 kg; 5 sd is
+    // 15.2 kg). A bucket that keeps less of its load, or an arm that cuts deeper (2×
+    // supply: 374.0 kg), fails; the step moves it by −7.1 to +6.1 kg (within the bound);
+    // soil seed 2 (404.6 kg) lies outside it: the total is the shipped site's.
+    assert!((total - 423.1).abs() <= 15.0, "{total} kg");
 }
 
 #[test]
