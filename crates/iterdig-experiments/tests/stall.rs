@@ -6,22 +6,23 @@
 //! DLC at live site 0 (seed `derive_seed(9, 0)`), 8 passes each.
 //!
 //! Measured over encoder streams 1–8 (`sensors.seed`) and at 6 substeps (streams 1–3),
-//! re-measured 2026-12-22 on the near-side capture of rocks (f6cb4d3):
+//! re-measured 2026-12-22 on the soil force at every RK4 stage (a36a572):
 //!
 //! | run | passes | stall share | stick / bucket τ/limit (medians) | boom τ/limit |
 //! |---|---|---|---|---|
-//! | ct, cut A | 2–4 | 16.0–21.0 % (h/2 18.1–21.1 %) | 0.999–1.000 / 1.001–1.002 | 0.04–0.15 |
-//! | ct, cut A | 5, 6, 7 | 12.7–16.4 %, 2.1–7.7 %, 0.0–1.9 % | | |
-//! | DLC, site 0 | 2–3 | 14.7–19.7 % (h/2 12.9–19.6 %) | 0.998–1.002 / 0.998–1.001 | 0.04–0.17 |
-//! | DLC, site 0 | 4, 5 | 9.5–17.6 %, 3.2–14.1 % | | |
+//! | ct, cut A | 2–4 | 15.6–20.6 % (h/2 15.9–20.8 %) | 0.999–1.000 / 1.001–1.002 | 0.03–0.08 |
+//! | ct, cut A | 5, 6, 7 | 14.1–16.1 %, 5.0–6.6 %, 1.1–2.7 % | | |
+//! | DLC, site 0 | 2–3 | 11.2–18.9 % (h/2 14.1–19.5 %) | 0.998–1.002 / 0.998–1.001 | 0.04–0.12 |
+//! | DLC, site 0 | 4, 5 | 14.2–18.5 %, 9.2–19.1 % | | |
 //!
-//! (Before the near-side capture: ct 16.0–21.0 % (h/2 18.1–21.1 %), DLC 12.9–19.7 % on
-//! the same passes, the same τ/limit.) Bounds (kept: every figure measured lies inside
-//! them): ct passes 2–4 in 14–23 %, DLC passes 2–3 in 9–22 %, stick and bucket τ/limit
-//! in 0.99–1.01, boom below 0.5 (not the limit). The later passes are not bounded: the
-//! cut deepens and the stall share falls to a few per cent on a pass that depends on the
-//! stream (before the regeneration ct's passes 2–5 and DLC's 2–8 were at 10–23 %). Pass
-//! 1 moves with the step (4.9–8.1 % at h, 32–34 % at h/2) and is not bounded either.
+//! (Before the per-stage force: ct 16.0–21.0 % (h/2 18.1–21.1 %), DLC 14.7–19.7 % (h/2
+//! 12.9–19.6 %) on the same passes, boom 0.04–0.17.) Bounds (kept: every figure measured
+//! lies inside them): ct passes 2–4 in 14–23 %, DLC passes 2–3 in 9–22 %, stick and
+//! bucket τ/limit in 0.99–1.01, boom below 0.5 (not the limit). The later passes are not
+//! bounded: the cut deepens and the stall share falls to a few per cent on a pass that
+//! depends on the stream (before the regeneration ct's passes 2–5 and DLC's 2–8 were at
+//! 10–23 %). Pass 1 is 33.5–34.2 % at h and 33.8–35.1 % at h/2 (held, it moved with the
+//! step: 4.9–8.1 % at h, 32–34 % at h/2); it is not bounded.
 
 use iterdig_control::ControllerKind::{self, Ct, Dlc};
 use iterdig_experiments::field::run_field;
