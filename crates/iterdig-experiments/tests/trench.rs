@@ -65,13 +65,16 @@ fn trench_figures_follow_from_its_profiles_and_cuts_stop_by_the_rule() {
     assert_eq!(max_above, r.final_profile_max_above_m);
     // Digging moved the ground toward the trench: the final profile RMS is below the
     // untouched ground's. Measured (seed 5, 0.2 m deep, 2 m long; re-measured
-    // 2026-12-22 on f6cb4d3, rocks captured from the near side only): passes 2/2/1,
-    // drag sections 0.0394/0.0010/0.0431 m above the floor (on the projection step
-    // before it: 0.0496/0.0024/0.0419 m; before that 0.037/0.002/0.019 m), final RMS
-    // 0.0251 m against 0.1869 m untouched (before: 0.0254, 0.0249 m), max above
-    // 0.077 m. Negative control, run once on f6cb4d3: the stop at 3× the tolerance
-    // makes cut 0 stop after 1 pass at 0.102 m above (before: 0.108, 0.076 m), and the
-    // test fails.
+    // 2026-12-22 on a36a572, the soil force at every RK4 stage): passes 2/2/1, drag
+    // sections 0.0377/0.0015/0.0397 m above the floor (with the force held over each
+    // substep, f6cb4d3: 0.0394/0.0010/0.0431 m; on the projection step before it
+    // 0.0496/0.0024/0.0419 m), final RMS 0.0242 m against 0.1869 m untouched (before:
+    // 0.0251, 0.0254 m), max above 0.076 m. Negative control, re-run on a36a572 with
+    // the stop at a multiple of the tolerance: at 3x (0.15 m) nothing changes, cut 0's
+    // first pass now leaves its drag section 0.203 m above (on f6cb4d3 0.102 m), so
+    // the 3x stop is no longer caught; at 5x (0.25 m) cut 0 stops after 1 pass at
+    // 0.203 m above (cut 2 after 1 at 0.235 m) and the test fails. A stop loosened
+    // by less than about 4x (0.203 / 0.05) passes unnoticed on this site.
     let untouched = (desired
         .iter()
         .filter(|(x, _)| (0.0..=spec.length).contains(x))
