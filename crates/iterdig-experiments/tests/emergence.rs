@@ -13,7 +13,7 @@
 //! The regression the last two tests catch, a soil that does not remember the terrain,
 //! was run once on purpose: `ct` in the same site rebuilt before every pass, each pass
 //! with its own noise stream (the forgetful soil below). Re-measured 2026-12-22 on the
-//! data regenerated with the rock capture from the near side (f6cb4d3; release `iterdig
+//! data regenerated with the soil force at every RK4 stage (a36a572; release `iterdig
 //! field --seed <site> --passes M --config F` then `iterdig dataset extract --config F`,
 //! which at stream 1 gives the shipped files byte for byte), the forgetful soil
 //! included (`iterdig field --passes 1` per pass, pass k with `sensors.seed` = k).
@@ -60,12 +60,12 @@ fn norm(a: &[[f64; 3]], b: Option<&[[f64; 3]]>, j: usize) -> f64 {
 ///
 /// Measured: every pass of every cut and joint, on the shipped files and on streams
 /// 1–8, h/2 and h/4; over the sites 89–100 % (one pass of nine of cut C's boom at site
-/// seed + 3, 64.5 % agreement). The worst pass agrees on 74.0 % of its samples in the
-/// shipped files, 73.2–75.9 % over streams, 74.7–75.5 % at h/2, h/4, 64.5–73.6 % over
-/// sites (on the avalanche's projection step: 75.2, 74.2–76.2, 73.7–76.3, 65.8–73.0 %;
-/// before it 75.4, 74.6–76.2, 73.5–76.3, 65.8–73.1 %). A disturbance whose sign is a
-/// draw from pass to pass (~50 %) fails; the forgetful soil does not (its passes
-/// repeat, 100 %): that is the next test's job.
+/// seed + 3, 65.8 % agreement). The worst pass agrees on 74.5 % of its samples in the
+/// shipped files, 73.4–75.6 % over streams, 74.2–75.7 % at h/2, h/4, 65.8–74.5 % over
+/// sites (on the rock capture from the near side, f6cb4d3: 74.0, 73.2–75.9, 74.7–75.5,
+/// 64.5–73.6 %; on the avalanche's projection step 75.2, 74.2–76.2, 73.7–76.3,
+/// 65.8–73.0 %). A disturbance whose sign is a draw from pass to pass (~50 %) fails;
+/// the forgetful soil does not (its passes repeat, 100 %): that is the next test's job.
 #[test]
 fn consecutive_passes_keep_the_sign() {
     on_every_cut_and_joint("sign not kept pass to pass", |ds, j, name| {
@@ -105,17 +105,18 @@ fn consecutive_passes_keep_the_sign() {
     });
 }
 
-/// Non-repetitive magnitudes: RMS over the passes of ‖d_k − d_{k−1}‖ is > 5 % of the
+/// Non-repetitive magnitudes: RMS over the passes of ‖d_k − d_{k−1}‖ is > 5.2 % of the
 /// cut's signal RMS, per cut and joint (a repeated disturbance would give 0).
 ///
-/// Measured, smallest over cuts and joints (always the bucket of A or B): 8.0 % in the
-/// shipped files, 7.3–9.0 % over streams (sd 0.5), 6.6–7.3 % at h/2, 6.6–7.3 % at h/4,
-/// 7.2–18.2 % over sites; the clay cuts change by 46–96 % (on the avalanche's
-/// projection step: 7.6 %, 7.4–11.1 % (sd 1.3), 6.6–7.3 %, 6.6–7.3 %, 7.6–14.9 %;
-/// before it 8.0 %, 7.4–8.3 % (sd 0.3), 6.6–7.2 %, 6.6–7.4 %, 7.6–13.2 %). The bound is
-/// the smallest measured less 25 % (6.6 % less 25 %, 5 %, as before). The forgetful soil
-/// (every pass in fresh soil, only the noise differs) changes by 0.06–3.0 % (0.1–3.0 %
-/// before) and fails.
+/// Measured, smallest over cuts and joints (always the bucket of A or B): 7.4 % in the
+/// shipped files, 7.0–7.9 % over streams (sd 0.3), 7.1–7.7 % at h/2, 6.9–7.6 % at h/4,
+/// 7.2–8.3 % over sites; the clay cuts change by 46–95 % (on the rock capture from the
+/// near side, f6cb4d3: 8.0 %, 7.3–9.0 % (sd 0.5), 6.6–7.3 %, 6.6–7.3 %, 7.2–18.2 %; on
+/// the avalanche's projection step 7.6 %, 7.4–11.1 %, 6.6–7.3 %, 6.6–7.3 %,
+/// 7.6–14.9 %). The bound is the smallest measured less 25 %: 6.93 % (stream 1 at h/4)
+/// less 25 %, 5.2 % (5 % while the smallest was 6.6 %). The forgetful soil (every pass
+/// in fresh soil, only the noise differs) changes by 0.06–1.7 % (0.06–3.0 % on f6cb4d3)
+/// and fails.
 #[test]
 fn magnitudes_change_from_pass_to_pass() {
     on_every_cut_and_joint("disturbances nearly repeat", |ds, j, name| {
@@ -137,7 +138,7 @@ fn magnitudes_change_from_pass_to_pass() {
             ds.name,
             100.0 * change / signal
         );
-        (change <= 0.05 * signal || change.is_nan())
+        (change <= 0.052 * signal || change.is_nan())
             .then(|| format!("{:.1} %", 100.0 * change / signal))
     });
 }
@@ -146,11 +147,11 @@ fn magnitudes_change_from_pass_to_pass() {
 /// largest of ‖d_k − d_M‖, k < M, with the norm over all three joints.
 ///
 /// An ordering, exact: pass 1 is the largest on every cut, stream, step and site
-/// measured, ahead of the next by 14–28 % in the shipped files, 11–28 % over streams
-/// 1–8, 22–38 % at h/2, h/4 and 4–24 % over sites (on the avalanche's projection step:
-/// 13–28, 10–28, 22–35, 7–24 %; before it 11–28, 11–28, 23–38, 7–24 %). The forgetful
-/// soil puts the largest at pass 7, 6 and 5 of A, C and D (7, 6 and 11 before) and
-/// fails.
+/// measured, ahead of the next by 24–32 % in the shipped files, 23–39 % over streams
+/// 1–8, 23–40 % at h/2, h/4 and 21–37 % over sites (on the rock capture from the near
+/// side, f6cb4d3: 14–28, 11–28, 22–38, 4–24 %; on the avalanche's projection step
+/// 13–28, 10–28, 22–35, 7–24 %). The forgetful soil puts the largest at pass 2, 5, 6 and
+/// 8 of A, B, C and D (7, 6 and 5 of A, C and D on f6cb4d3) and fails.
 #[test]
 fn first_pass_differs_most_from_the_last() {
     let mut failures = Vec::new();
