@@ -156,7 +156,7 @@ fn dlc_settles_within_one_pass_of_a_repeated_disturbance() {
             with the soil force at every RK4 stage (a36a572): the ILC's last pass is \
             4.798–4.805 cm on C against a VSO minimum of 1.503–1.649 cm, 5.347–5.355 cm on D \
             against 1.467–1.604 cm (encoder streams 1–8, 3/6/12 substeps; shipped C 4.80 vs \
-            1.50, D 5.35 vs 1.55); the ILC never reaches the VSO minimum there (Table I). \
+            1.50, D 5.36 vs 1.55); the ILC never reaches the VSO minimum there (Table I). \
             A, B and DLC everywhere hold: A ILC 8.53, DLC 12.45 vs 15.19–16.00; B 8.73–8.74, \
             12.61 vs 15.05–15.31; C, D DLC 0.22 cm (smallest margin 1.24 cm, D)"]
 fn learners_end_below_the_vso_minimum() {
