@@ -12,9 +12,10 @@
 //! receives d, and no extraction can recover it.)
 //!
 //! Measured (`cargo test -p iterdig --test inject -- --nocapture`): worst pass error
-//! boom / stick / bucket A 1.9 / 1.8 / 1.6 %, B 1.9 / 1.8 / 1.6 %, C – / 0.4 / 0.3 %,
-//! D – / 0.4 / 0.4 % (data of 2026-12-22, f6cb4d3); the boom of C and D (a disturbance
-//! of RMS 0.015–0.017) misses (ignored test below, with its numbers).
+//! boom / stick / bucket A 1.9 / 1.8 / 1.6 %, B 1.9 / 1.8 / 1.6 %, C – / 0.3 / 0.3 %,
+//! D – / 0.4 / 0.4 % (data regenerated 2026-12-22 with the soil force at every RK4
+//! stage, a36a572; C – / 0.4 / 0.3 % on f6cb4d3); the boom of C and D (a disturbance of
+//! RMS 0.015–0.017) misses (ignored test below, with its numbers).
 //!
 //! Criterion, per cut, pass k and joint j: RMS over the pass of (recovered − injected)
 //! < 5 % of the injected disturbance's RMS on that joint over the whole cut (a per-pass
@@ -154,14 +155,15 @@ fn inject_then_extract_recovers_smoothed_cut_d() {
 /// fade and low-pass) — about 21× the extraction's free-pass floor on the boom (RMS 0.0008, the
 /// same from the true joint angles, i.e. F's own model error below the cutoff).
 #[test]
-#[ignore = "numbers (the data regenerated 2026-12-22 with the rock capture from the near side, \
-            f6cb4d3): boom error 4.8–8.6 % of the boom's RMS on cut C (0.0166; ≥ 5 % on passes \
-            1, 2, 3, 8) and 5.0–9.2 % on cut D (0.0152; ≥ 5 % on 10 of 12 passes), i.e. \
+#[ignore = "numbers (the data regenerated 2026-12-22 with the soil force at every RK4 stage, \
+            a36a572): boom error 4.7–8.4 % of the boom's RMS on cut C (0.0166; ≥ 5 % on passes \
+            1, 2, 3, 5, 8) and 5.0–9.2 % on cut D (0.0152; ≥ 5 % on 11 of 12 passes), i.e. \
             0.0008–0.0014 absolute: the extraction's free-pass floor (0.0008) plus more on \
-            passes 1–3 (C 8.6 / 5.5 / 7.6 %, D 9.2 / 6.4 / 7.9 %); the low-pass itself takes \
-            only 0.3–0.8 %. Stick and bucket of C and D, all joints of A and B: under 5 % \
-            (tests above). Before: C 5.1–8.7 % after the soil fix of 2026-12-16; C 5.0–9.3, \
-            D 5.3–9.7 % in issue 8 §5"]
+            passes 1–3 (C 8.4 / 5.4 / 7.5 %, D 9.2 / 6.5 / 7.8 %); the low-pass itself takes \
+            only 0.3–0.7 %. Stick and bucket of C and D, all joints of A and B: under 5 % \
+            (tests above). Before: C 4.8–8.6, D 5.0–9.2 % on the rock capture from the near \
+            side (f6cb4d3); C 5.1–8.7 % after the soil fix of 2026-12-16; C 5.0–9.3, D 5.3–9.7 % \
+            in issue 8 §5"]
 fn inject_then_extract_recovers_the_small_boom_disturbance_of_cuts_c_and_d() {
     round_trip("C", &[0]);
     round_trip("D", &[0]);
