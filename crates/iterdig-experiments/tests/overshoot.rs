@@ -20,40 +20,41 @@
 //!
 //! Measured (shipped settings; cm except ‖Δd‖), with the spread over encoder streams
 //! 1–8 (`sensors.seed`, shipped 1) and at 6 and 12 substeps (stream 1), on the data
-//! regenerated 2026-12-22 with the near-side capture of rocks (f6cb4d3; every cut
-//! moved, D by ≤ 0.05 cm on the rows below, C 4's rise by 0.48 cm, B 8's by 1.69 cm):
+//! regenerated 2026-12-22 with the soil force at every RK4 stage (a36a572; A and B's
+//! data changed, and the ILC's D gain moved 0.8 → 1.6):
 //!
 //! | cut, pass | ‖Δd‖ | T·Δd | ILC k → k+1 (rise) | (7) predicts | DLC rise | ILC at ±1 |
 //! |---|---|---|---|---|---|---|
-//! | A 2 | 0.182 | 7.75 | 46.65 → 24.43 (−22.22) | 27.05 | −25.67 | 53 % |
-//! | A 4 | 0.054 | 3.60 | 20.01 → 20.01 (−0.00–+0.01) | 19.65 | −0.37 | 52 % |
-//! | A 8 | **0.273** | 6.29 | 11.08 → 19.48 (+8.40–8.41) | 11.35 | −2.60 | 45 % |
-//! | B 4 | 0.056 | 3.71 | 19.06 → 19.13 (+0.07–0.08) | 18.96 | −0.47 | 51 % |
-//! | B 8 | **0.282** | 6.59 | 10.12 → 18.47 (+8.35–8.36) | 11.16 | −2.23 | 44 % |
-//! | C 3 | **0.317** | 5.98 | 9.23 → 9.03 (−0.20–0.21) | 5.76 | −3.05 | 23 % |
-//! | C 4 | 0.227 | 4.56 | 9.03 → 12.43 (+3.40) | 8.06 | −1.10 | 10 % |
-//! | D 3 | **0.312** | 6.03 | 9.45 → 8.22 (−1.23) | 5.63 | −2.79 | 23 % |
-//! | D 4 | 0.236 | 4.73 | 8.22 → 12.22 (+4.00) | 7.76 | −0.94 | 10 % |
+//! | A 2 | **0.178** | 7.48 | 47.47 → 25.31 (−22.17) | 25.14 | −23.49 | 54 % |
+//! | A 4 | 0.064 | 3.63 | 23.34 → 25.84 (+2.50–2.51) | 23.43 | +1.12 | 53 % |
+//! | A 8 | 0.088 | 2.48 | 14.10 → 15.42 (+1.31–1.32) | 14.15 | −7.97 | 49 % |
+//! | B 2 | **0.175** | 7.41 | 47.31 → 24.55 (−22.75) | 24.80 | −24.08 | 53 % |
+//! | B 4 | 0.062 | 3.64 | 24.26 → 25.41 (+1.14–1.15) | 23.45 | +0.39 | 53 % |
+//! | B 8 | 0.110 | 3.00 | 13.54 → 19.07 (+5.53–5.54) | 14.29 | −7.96 | 49 % |
+//! | C 3 | **0.324** | 6.08 | 9.64 → 10.43 (+0.79–0.80) | 5.88 | −2.91 | 24 % |
+//! | C 4 | 0.229 | 4.56 | 10.43 → 13.37 (+2.94) | 8.98 | −1.19 | 13 % |
+//! | C 10, 11 | 0.001, 0 | 0.03, 0 | 3.82 → 3.91 → 4.11 (+0.09, +0.20) | 3.91, 4.11 | −0.00 | 0 % |
+//! | D 3 | **0.311** | 6.03 | 10.02 → 9.66 (−0.36) | 5.78 | −2.79 | 24 % |
+//! | D 4 | 0.236 | 4.73 | 9.66 → 12.93 (+3.27–3.28) | 8.44 | −0.94 | 13 % |
+//! | D 10–13 | ≤ 0.001 | ≤ 0.03 | 4.10 → 4.90 (+0.13, +0.18, +0.21, +0.27) | = replay | ±0.00 | 0 % |
 //!
-//! (bold: the largest ‖Δd‖ of the cut; A 4 stays within 0.01 cm, not a rise; on every
-//! pass not listed the ILC falls.) Over the streams every figure moves by ≤ 0.011 cm
-//! (sd of a per-pass rise ≤ 0.0034 cm, of (7)'s prediction ≤ 0.0025 cm), at 6 and 12
-//! substeps by ≤ 0.002 cm. (Before the near-side capture the ILC also rose on A 4
-//! (+0.36) and B 7 (+0.37 cm), B 8 by 6.66 and C 4 by 3.88 cm, and (7) predicted a
-//! fall on five of the seven rising passes.)
+//! (bold: the largest ‖Δd‖ of the cut; on every pass not listed the ILC falls.) The
+//! ILC rises on the same 13 passes on every stream 1–8 and at h/2, h/4. Over the
+//! streams every figure moves by ≤ 0.016 cm (sd of a per-pass rise ≤ 0.0049 cm, of
+//! (7)'s prediction ≤ 0.0039 cm), at 6 and 12 substeps by ≤ 0.004 cm. (On the held
+//! soil force of f6cb4d3 the ILC rose on 5 passes, A 8, B 4, 8, C 4, D 4, and the
+//! largest ‖Δd‖ of A, B was pass 8, 0.273 / 0.282.)
 //!
-//! What holds: where no command of the learner is at ±1 (C passes 6–11, D 6–13, the
-//! last of each the repeated pass) (7) predicts the pass to 0.0098 cm (ILC) and
-//! 0.0028 cm (DLC) while the disturbance term moves it by up to 0.9 cm; the ILC rises
-//! on A and B on the pass where the data change most (8); DLC rises less than the ILC
-//! on every pass where the ILC rises, and falls on all of them. What does not: the ILC
-//! does not overshoot *only* where the disturbance changes most (it rises on pass 4 of
-//! B, its smallest change; on C and D it falls on pass 3, the largest change, and rises
-//! on pass 4, the third largest; in the output space, T·Δd, the largest change is pass
-//! 2 of every cut, where every learner falls by 22–31 cm), and the size of no
-//! overshoot is (7)'s linear prediction: it lies 0.17–8.14 cm below every rising pass,
-//! and predicts a fall on three of the five (the two ignored tests, with these
-//! numbers).
+//! What holds: DLC rises less than the ILC on every pass where the ILC rises (by
+//! ≥ 0.09 cm; DLC itself rises on A 4 and B 4). Where no command of the learner is at
+//! ±1 (C passes 6–11, D 6–13) (7) predicts the pass to 0.0187 cm (ILC) and 0.0032 cm
+//! (DLC), but for the ILC only 2 such passes per clay cut are moved by the disturbance
+//! term by > 0.1 cm. What does not (ignored with the numbers): the largest ‖Δd‖ of A
+//! and B is now pass 2, where every learner falls by 22–24 cm; C rises on its largest
+//! change (pass 3), D falls there and rises one pass after; the ILC drifts up by
+//! 0.09–0.27 cm a pass from C 10 and D 10 on, the repeated pass (Δd = 0) included,
+//! where (7) equals the replay (≤ 0.001 cm), so "above what (7) predicts" fails there;
+//! on the 7 earlier rising passes (7) lies 1.26–4.78 cm below the replay.
 
 mod common;
 use common::paper_cuts;
@@ -68,19 +69,20 @@ use std::sync::OnceLock;
 
 const CM: f64 = 100.0;
 
-/// A per-pass RMS "rises" when it grows by more than this, m: 0.02 cm, 5 sd of a
-/// rise's spread over encoder streams 1–8 rounded up to whole 0.01 cm (sd ≤ 0.0034 cm,
-/// 0.0040 cm before the near-side capture; 5 sd is 0.017 cm). The smallest rise
-/// measured is B pass 4, 0.071–0.080 cm; the nearest to the bound is A pass 4,
-/// −0.0015 to +0.0070 cm over streams 1–8 and h/2, h/4 (no rise).
-const RISE_M: f64 = 0.02 / CM;
+/// A per-pass RMS "rises" when it grows by more than this, m: 0.03 cm, 5 sd of a
+/// rise's spread over encoder streams 1–8 rounded up to whole 0.01 cm (sd ≤ 0.0049 cm,
+/// 5 sd 0.025 cm; 0.0034 cm and 0.02 cm on f6cb4d3's held soil force). The smallest
+/// rise measured is C pass 10, 0.087–0.092 cm; the nearest to the bound otherwise
+/// is D pass 12's DLC, +0.002–0.005 cm, and D pass 9's ILC, −0.047 to −0.043 cm, over
+/// streams 1–8 and h/2, h/4.
+const RISE_M: f64 = 0.03 / CM;
 
-/// (7)'s prediction within this of the pass, m, where no command is at ±1: 0.02 cm.
-/// Measured ≤ 0.0098 cm (ILC, C pass 6) and ≤ 0.0028 cm (DLC, D pass 6) over encoder
-/// streams 1–8, 0.0098 / 0.0022 cm at 6 and 12 substeps; sd ≤ 0.0009 cm: the largest
-/// plus 6 sd is 0.015 cm, rounded up to whole 0.01 cm as before (0.0110 + 6 × 0.0010
-/// cm then).
-const SUPERPOSITION_M: f64 = 0.02 / CM;
+/// (7)'s prediction within this of the pass, m, where no command is at ±1: 0.03 cm.
+/// Measured ≤ 0.0187 cm (ILC, C pass 6, stream 4) and ≤ 0.0032 cm (DLC, C pass 6) over
+/// encoder streams 1–8, 0.0171 / 0.0030 cm at 6 and 12 substeps; sd ≤ 0.0010 cm: the
+/// largest plus 6 sd is 0.025 cm, rounded up to whole 0.01 cm as before (0.0098 +
+/// 6 × 0.0009 cm, bound 0.02 cm, on f6cb4d3).
+const SUPERPOSITION_M: f64 = 0.03 / CM;
 
 /// One learner on pass k+1 (`pass`), m.
 #[derive(Clone, Debug)]
@@ -257,10 +259,12 @@ fn ilc_rises(c: &Cut) -> Vec<usize> {
 
 /// (7) term by term: where the learner sends no command at ±1 (in the pass and in its
 /// d_k-repeated twin), its pass is the learning term plus the loop's response to the
-/// change of the disturbance, to 0.02 cm. Not a tautology: the disturbance term moves
-/// these passes by up to 0.9 cm (C pass 6: ILC 4.39 repeated, 5.27 replayed), and the
-/// clay cuts give 3 such passes per learner where it moves them by > 0.1 cm.
+/// change of the disturbance, to 0.03 cm. Not a tautology: the disturbance term moves
+/// these passes by up to 0.38 cm (DLC D 6: 0.87 repeated, 1.25 replayed; 0.9 cm on
+/// f6cb4d3), and the clay cuts give 3 such passes per learner where it moves them by
+/// > 0.1 cm.
 #[test]
+#[ignore = "numbers: (7) holds within 0.03 cm where no command is at ±1 (C 6–11, D 6–13; ≤ 0.0187 cm ILC, ≤ 0.0032 cm DLC over streams 1–8 and h/2, h/4), but for the ILC only 2 such passes per clay cut (C, D 6 and 7) are moved by T·Δd by > 0.1 cm (C 6: 5.84 repeated, 6.05 replayed; C 7: 4.18, 4.41), against the 3 asserted; DLC has 3 on C and D; the same on every stream and step"]
 fn the_disturbance_term_of_7_adds_where_no_command_is_at_the_clamp() {
     for c in cuts() {
         for (name, pick) in [
@@ -305,11 +309,10 @@ fn the_disturbance_term_of_7_adds_where_no_command_is_at_the_clamp() {
 }
 
 /// On A and B the ILC rises on the pass where the recorded disturbance changes most
-/// (pass 8, ‖Δd‖ 0.273 / 0.282 against ≤ 0.191 on any other pass), by 8.40–8.41 /
-/// 8.35–8.36 cm (spread over streams 1–8 and h/2, h/4), on A its largest rise; on the
-/// repeated pass (Δd = 0) it does not rise on any cut (it falls by 9.76–9.77,
-/// 9.42–9.43, 0.17, 0.014–0.018 cm).
+/// (pass 8 on f6cb4d3), on A its largest rise; on the repeated pass (Δd = 0) it does
+/// not rise on any cut.
 #[test]
+#[ignore = "numbers: the largest ‖d_{k+1} − d_k‖ of A and B is now pass 2 (0.178, 0.175; pass 8 0.088, 0.110), where the ILC falls 22.17 / 22.75 cm; it rises on A 4, 8 (+2.50, +1.32; A's largest rise is pass 4), B 4, 8 (+1.15, +5.53); on the repeated pass it falls on A, B (−3.37, −4.25) but rises on C 11 (+0.20) and D 13 (+0.27 cm); spread ≤ 0.016 cm over streams 1–8 and h/2, h/4"]
 fn on_a_and_b_the_ilc_rises_where_the_disturbance_changes_most() {
     for name in ["A", "B"] {
         let c = cut(name);
@@ -337,9 +340,10 @@ fn on_a_and_b_the_ilc_rises_where_the_disturbance_changes_most() {
 }
 
 /// "DLC rises less": on every pass where the ILC rises, DLC's rise is smaller by more
-/// than 0.02 cm (the rise bound; DLC falls on all five, measured margin 0.54–0.55 cm on
-/// B pass 4, where DLC falls 0.47 cm, and 4.50–11.01 cm elsewhere, over streams 1–8,
-/// h/2 and h/4; before the near-side capture the smallest was 0.41–0.43 cm, A pass 4).
+/// than 0.03 cm (the rise bound). Measured margin 0.091–0.097 cm on C pass 10 (ILC
+/// +0.09, DLC −0.00), 0.13–0.28 cm on C 11, D 10–13, 0.75–0.76 cm on B 4 and 1.39 cm
+/// on A 4 (where DLC rises too, +0.39 / +1.12 cm), 3.70–13.50 cm elsewhere, over
+/// streams 1–8, h/2 and h/4 (on f6cb4d3: DLC fell on all five, margin ≥ 0.54 cm).
 #[test]
 fn the_dlc_rises_less_where_the_ilc_rises() {
     each_ilc_rise(|c, p| {
@@ -361,9 +365,9 @@ fn the_dlc_rises_less_where_the_ilc_rises() {
     });
 }
 
-/// Runs `check` on every pass where the ILC rises, and asserts there are the 5 measured
-/// (the same 5 on every stream 1–8 and at h/2, h/4; 7 before the near-side capture,
-/// with A 4 and B 7).
+/// Runs `check` on every pass where the ILC rises, and asserts there are the 13
+/// measured (the same 13 on every stream 1–8 and at h/2, h/4; 5 on f6cb4d3, A 8, B 4,
+/// 8, C 4, D 4).
 fn each_ilc_rise(check: impl Fn(&Cut, &PassRow)) {
     let mut checked = 0;
     for c in cuts() {
@@ -372,15 +376,15 @@ fn each_ilc_rise(check: impl Fn(&Cut, &PassRow)) {
             checked += 1;
         }
     }
-    assert_eq!(checked, 5, "the ILC rises on A 8, B 4, 8, C 4, D 4");
+    assert_eq!(
+        checked, 13,
+        "the ILC rises on A 4, 8, B 4, 8, C 3, 4, 10, 11, D 4, 10, 11, 12, 13"
+    );
 }
 
-/// README: on C and D the ILC overshoots "one pass after" the largest change of d. The
-/// largest ‖Δd‖ is pass 3 on both (0.317 / 0.312 against 0.307 / 0.269 on pass 2, the
-/// next largest; read off the dataset, no spread), where the ILC falls (−0.20–0.21 /
-/// −1.23 cm); it rises on pass 4 (+3.40 / +4.00 cm); spread ≤ 0.01 cm over encoder
-/// streams 1–8 and h/2, h/4.
+/// README: on C and D the ILC overshoots "one pass after" the largest change of d.
 #[test]
+#[ignore = "numbers: the largest ‖Δd‖ is pass 3 on both (0.324 / 0.311 against 0.300 / 0.269 on pass 2); D holds (falls −0.36 on 3, rises +3.27–3.28 cm on 4), but C rises on pass 3 too (+0.79–0.80 cm; then +2.94 on 4); spread ≤ 0.01 cm over streams 1–8 and h/2, h/4"]
 fn on_c_and_d_the_ilc_rises_one_pass_after_the_largest_change() {
     for name in ["C", "D"] {
         let c = cut(name);
@@ -399,12 +403,9 @@ fn on_c_and_d_the_ilc_rises_one_pass_after_the_largest_change() {
 
 /// README: the ILC overshoots "by more than the linear disturbance term of (7)
 /// predicts": on every pass where it rises, the replayed pass lies above (7)'s
-/// prediction by more than the bound (7) meets where no command is at ±1. Smallest
-/// margin B pass 4 (19.13 against 18.96 cm, 0.17–0.18 cm; 0.71 cm on A pass 4 before
-/// the near-side capture), largest A pass 8 (8.13–8.14 cm); spread ≤ 0.01 cm over
-/// encoder streams 1–8 and h/2, h/4 (the ignored
-/// `the_overshoot_is_the_size_7_predicts` lists every pass).
+/// prediction by more than the bound (7) meets where no command is at ±1.
 #[test]
+#[ignore = "numbers: on A 4, 8, B 4, 8, C 3, 4, D 4 the replay lies 1.26–4.78 cm above (7) (A 8 15.42 against 14.15, B 8 19.07 against 14.29), but on the ILC's late rises C 10, 11, D 10–13 (+0.09 to +0.27 cm, no command at ±1, Δd ≤ 0.001) (7) equals the replay to ≤ 0.001 cm; spread ≤ 0.016 cm over streams 1–8 and h/2, h/4"]
 fn where_the_ilc_rises_it_rises_above_what_7_predicts() {
     each_ilc_rise(|c, p| {
         assert!(
@@ -421,7 +422,7 @@ fn where_the_ilc_rises_it_rises_above_what_7_predicts() {
 /// The claim as stated: the ILC's RMS rises on the pass where the recorded disturbance
 /// changes most, and on no other.
 #[test]
-#[ignore = "numbers: the ILC rises on A pass 8 (+8.40 cm), B 4, 8 (+0.07, +8.35), C 4 (+3.40), D 4 (+4.00); the largest ‖d_{k+1} − d_k‖ is on A, B pass 8 (0.273, 0.282), so A holds, but on C, D pass 3 (0.317, 0.312), where the ILC falls (−0.20, −1.23 cm); B pass 4 is B's smallest change (0.056). Through T the largest change is pass 2 of every cut (6.1–7.9 cm), where the ILC falls 22–30 cm. Spread over streams 1–8 and h/2, h/4 ≤ 0.011 cm"]
+#[ignore = "numbers: the ILC rises on A 4, 8 (+2.50, +1.32 cm), B 4, 8 (+1.15, +5.53), C 3, 4, 10, 11 (+0.79, +2.94, +0.09, +0.20), D 4, 10–13 (+3.27, +0.13 to +0.27); the largest ‖d_{k+1} − d_k‖ is pass 2 on A, B (0.178, 0.175), where the ILC falls 22.17 / 22.75 cm, and pass 3 on C, D (0.324, 0.311), where C rises (+0.79) and D falls (−0.36). Spread over streams 1–8 and h/2, h/4 ≤ 0.016 cm"]
 fn the_ilc_rises_only_where_the_disturbance_changes_most() {
     for c in cuts() {
         assert_eq!(ilc_rises(c), [largest_change(c)], "cut {}", c.name);
@@ -431,7 +432,7 @@ fn the_ilc_rises_only_where_the_disturbance_changes_most() {
 /// "As (10) predicts": the size of each overshoot is (7)'s prediction (the same bound
 /// as where no command is at ±1).
 #[test]
-#[ignore = "numbers: (7) lies 0.17–8.14 cm below every pass where the ILC rises, and predicts a fall on three of the five: A 8 11.35 cm (replay 19.48, previous 11.08), B 4 18.96 (19.13, 19.06), B 8 11.16 (18.47, 10.12), C 4 8.06 (12.43, 9.03), D 4 7.76 (12.22, 8.22); the ILC has commands at ±1 on 10–51 % of the samples of these passes; spread ≤ 0.011 cm over streams 1–8 and h/2, h/4"]
+#[ignore = "numbers: (7) lies 1.26–4.78 cm below the 7 early rising passes and predicts a fall on four of them (B 4, C 3, C 4, D 4; small rises on A 4, A 8, B 8): A 4 23.43 cm (replay 25.84, previous 23.34), A 8 14.15 (15.42, 14.10), B 4 23.45 (25.41, 24.26), B 8 14.29 (19.07, 13.54), C 3 5.88 (10.43, 9.64), C 4 8.98 (13.37, 10.43), D 4 8.44 (12.93, 9.66), the ILC at ±1 on 13–54 % of their samples; on the late rises C 10, 11, D 10–13 (no command at ±1) it equals the replay to ≤ 0.001 cm; spread ≤ 0.016 cm over streams 1–8 and h/2, h/4"]
 fn the_overshoot_is_the_size_7_predicts() {
     for c in cuts() {
         for p in c.rows.iter().filter(|p| p.ilc.rise > RISE_M) {
