@@ -261,8 +261,8 @@ fn ilc_rises(c: &Cut) -> Vec<usize> {
 /// d_k-repeated twin), its pass is the learning term plus the loop's response to the
 /// change of the disturbance, to 0.03 cm. Not a tautology: the disturbance term moves
 /// these passes by up to 0.38 cm (DLC D 6: 0.87 repeated, 1.25 replayed; 0.9 cm on
-/// f6cb4d3), and the clay cuts give 3 such passes per learner where it moves them by
-/// > 0.1 cm.
+/// f6cb4d3), and the clay cuts give 3 such passes per learner where it moves them
+/// by more than 0.1 cm.
 #[test]
 #[ignore = "numbers: (7) holds within 0.03 cm where no command is at ±1 (C 6–11, D 6–13; ≤ 0.0187 cm ILC, ≤ 0.0032 cm DLC over streams 1–8 and h/2, h/4), but for the ILC only 2 such passes per clay cut (C, D 6 and 7) are moved by T·Δd by > 0.1 cm (C 6: 5.84 repeated, 6.05 replayed; C 7: 4.18, 4.41), against the 3 asserted; DLC has 3 on C and D; the same on every stream and step"]
 fn the_disturbance_term_of_7_adds_where_no_command_is_at_the_clamp() {
