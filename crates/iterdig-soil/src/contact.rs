@@ -302,6 +302,15 @@ impl Precomputed {
     }
 }
 
+/// Whether the edge, at `x_from` at the last `advance` and at `x` now, has crossed an
+/// inclusion's centre `xc` moving into the face: the test by which `advance` captures a
+/// rock (or cuts a root in the chip) and by which `force` holds a rock's full
+/// resistance until then, so the two cannot disagree.
+#[inline]
+fn passed_centre(x_from: f64, x: f64, xc: f64) -> bool {
+    x_from > xc && x <= xc
+}
+
 /// Terzaghi's bearing factors for local shear, at φ* = atan(2/3·tan φ).
 #[inline]
 fn local_shear_factors(phi: f64) -> (f64, f64, f64) {
@@ -684,8 +693,8 @@ impl SoilModel {
                     // an edge that came to the far side without passing the centre (it
                     // dipped into the band behind the rock) meets only its rear half.
                     let u = (x - inc.x) / inc.radius;
-                    let pushing = last_x.is_some_and(|lx| lx > inc.x);
-                    let fu = if u <= 0.0 && pushing { 1.0 } else { bump(u) };
+                    let pushing = last_x.is_some_and(|lx| passed_centre(lx, x, inc.x));
+                    let fu = if pushing { 1.0 } else { bump(u) };
                     let f = inc.strength * fu * bz;
                     out.inclusion_fx += f;
                     out.inclusion_fz += 0.6 * f * wz;
@@ -934,14 +943,14 @@ impl SoilModel {
                     // Pushed past its centre this period (dislodged), or lying in the
                     // chip above the edge as it passes under the centre; not a rock the
                     // edge had already passed above and dips into the band behind.
-                    if xp > inc.x && x <= inc.x && wz < 1.0 {
+                    if passed_centre(xp, x, inc.x) && wz < 1.0 {
                         self.capture(data, k, x, z)
                     } else {
                         inc.status
                     }
                 }
                 (InclusionType::Root, InclusionStatus::Intact) => {
-                    if wz <= -1.0 && xp > inc.x && x <= inc.x {
+                    if wz <= -1.0 && passed_centre(xp, x, inc.x) {
                         data.current.roots_snapped += 1;
                         InclusionStatus::Snapped // cut inside the chip
                     } else if wz.abs() < 1.0 && x <= inc.x + inc.radius && xp > inc.x - inc.radius {
