@@ -47,6 +47,73 @@ pub struct TuneReport {
     pub dlc: DlcSettings,
     /// Best VSO settings.
     pub vso: VsoSettings,
+    /// The searched keys whose best value is the smallest or the largest value the grid
+    /// holds ([`edge_of`]): the optimum may lie beyond, so such a grid should be widened
+    /// there before its result is frozen. Empty when every best value is interior.
+    pub edges: Vec<GridEdge>,
+}
+
+/// Which end of a searched key's values the best point sits at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GridSide {
+    /// The smallest value of the key.
+    Smallest,
+    /// The largest value of the key.
+    Largest,
+}
+
+/// A key of a controller's best grid point that sits at the end of the values searched.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GridEdge {
+    /// Controller.
+    pub controller: String,
+    /// The grid key (`ilc.d`, `dlc.q_filter_hz`, …).
+    pub key: String,
+    /// The best value (the key's unit, as in the grid file).
+    pub value: f64,
+    /// Which end.
+    pub side: GridSide,
+}
+
+/// Where `value`, one of the searched `values` of a key, sits: at the smallest or the
+/// largest of them, or (`None`) inside. A cutoff's `None` ("none", no Q-filter) lies
+/// beyond every cutoff, and nothing lies beyond it. A key searched at one value only is
+/// not searched along, so it has no edge; nor has a gain of 0, the least a gain can be.
+pub fn edge_of(value: Option<f64>, values: &[Option<f64>]) -> Option<GridSide> {
+    let v = value?;
+    let numbers = values.iter().flatten();
+    let (lo, hi) = numbers.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+        (lo.min(x), hi.max(x))
+    });
+    let unfiltered = values.iter().any(Option::is_none);
+    if lo == hi && !unfiltered {
+        return None;
+    }
+    if v == lo && v != 0.0 {
+        Some(GridSide::Smallest)
+    } else if v == hi && !unfiltered && lo != hi {
+        Some(GridSide::Largest)
+    } else {
+        None
+    }
+}
+
+/// One key of a grid point: its name, its value and the values its key searched.
+struct Coordinate {
+    key: &'static str,
+    value: Option<f64>,
+    values: Vec<Option<f64>>,
+}
+
+impl Coordinate {
+    fn of(key: &'static str, value: f64, values: &[f64]) -> Self {
+        Coordinate {
+            key,
+            value: Some(value),
+            values: values.iter().map(|&x| Some(x)).collect(),
+        }
+    }
 }
 
 /// Identifies d_j = u / q̇_ss on the plant of `ctx`
@@ -75,8 +142,8 @@ pub const SHIPPED_TUNE_GRID_TOML: &str = include_str!("../../../configs/tune_gri
 
 /// Most values one key of a grid may list.
 pub const MAX_GRID_VALUES: usize = 100;
-/// Most points a grid may have over its controllers (the shipped grid has 219, of which
-/// 175 are admissible).
+/// Most points a grid may have over its controllers (the shipped grid has 405, of which
+/// 361 are admissible).
 pub const MAX_GRID_POINTS: usize = 10_000;
 
 /// A Q-filter cutoff of a grid: Hz (a number), or the word `"none"` (no Q-filter).
@@ -396,7 +463,7 @@ pub fn tune_grid(
     // The same dataset rules as `replay`, before any work.
     crate::replay::check_dataset(ctx, cut_a)?;
     let d = identify_valve_gain(ctx, crate::vso_model::VALVE_GAIN_STEP)?;
-    let mut trials: Vec<(ControllerKind, String, Context)> = Vec::new();
+    let mut trials: Vec<(ControllerKind, String, Vec<Coordinate>, Context)> = Vec::new();
     let clone_ctx = |f: &dyn Fn(&mut ControllerSettings)| -> Result<Context> {
         let mut s = ctx.controllers.clone();
         f(&mut s);
@@ -408,13 +475,14 @@ pub fn tune_grid(
     // diff_order, …) is an input error naming the point.
     let point = |kind: ControllerKind,
                  label: String,
+                 at: Vec<Coordinate>,
                  valid: std::result::Result<(), iterdig_control::ControlError>,
                  set: &dyn Fn(&mut ControllerSettings)|
-     -> Result<(ControllerKind, String, Context)> {
+     -> Result<(ControllerKind, String, Vec<Coordinate>, Context)> {
         valid.map_err(|e| {
             ExperimentError::Input(format!("tune grid point {} {label}: {e}", kind.name()))
         })?;
-        Ok((kind, label, clone_ctx(set)?))
+        Ok((kind, label, at, clone_ctx(set)?))
     };
     if let Some(g) = &grid.ilc {
         for &p in &g.p {
@@ -427,8 +495,17 @@ pub fn tune_grid(
                         ..ctx.controllers.ilc.clone()
                     };
                     let label = format!("p = {p}, d = {dd}, q_filter_hz = {q:?}");
+                    let at = vec![
+                        Coordinate::of("ilc.p", p, &g.p),
+                        Coordinate::of("ilc.d", dd, &g.d),
+                        Coordinate {
+                            key: "ilc.q_filter_hz",
+                            value: q,
+                            values: g.q_filter_hz.clone(),
+                        },
+                    ];
                     let valid = ilc.validate(dt);
-                    trials.push(point(ControllerKind::Ilc, label, valid, &|s| {
+                    trials.push(point(ControllerKind::Ilc, label, at, valid, &|s| {
                         s.ilc = ilc.clone()
                     })?);
                 }
@@ -444,8 +521,17 @@ pub fn tune_grid(
                     ..ctx.controllers.dlc.clone()
                 };
                 let label = format!("diff_half_width = {hw}, q_filter_hz = {q:?}");
+                let widths: Vec<f64> = g.diff_half_width.iter().map(|&w| w as f64).collect();
+                let at = vec![
+                    Coordinate::of("dlc.diff_half_width", hw as f64, &widths),
+                    Coordinate {
+                        key: "dlc.q_filter_hz",
+                        value: q,
+                        values: g.q_filter_hz.clone(),
+                    },
+                ];
                 let valid = dlc.validate(dt);
-                trials.push(point(ControllerKind::Dlc, label, valid, &|s| {
+                trials.push(point(ControllerKind::Dlc, label, at, valid, &|s| {
                     s.dlc = dlc.clone()
                 })?);
             }
@@ -471,7 +557,13 @@ pub fn tune_grid(
                     }
                     any = true;
                     let label = format!("m = d·{tau}, pole = {pole} rad/s, gamma_e = {ge}");
-                    trials.push((ControllerKind::Vso, label, clone_ctx(&|s| s.vso = vso)?));
+                    let at = vec![
+                        Coordinate::of("vso.tau_s", tau, &g.tau_s),
+                        Coordinate::of("vso.pole_rad_s", pole, &g.pole_rad_s),
+                        Coordinate::of("vso.gamma_e", ge, &g.gamma_e),
+                    ];
+                    let ctx = clone_ctx(&|s| s.vso = vso)?;
+                    trials.push((ControllerKind::Vso, label, at, ctx));
                 }
             }
         }
@@ -483,13 +575,13 @@ pub fn tune_grid(
             ));
         }
     }
-    let scores: Vec<f64> = crate::par::map(&trials, |(k, _, c)| score(c, *k, cut_a, repeat))
+    let scores: Vec<f64> = crate::par::map(&trials, |(k, _, _, c)| score(c, *k, cut_a, repeat))
         .into_iter()
         .collect::<Result<_>>()?;
     let mut out: Vec<Trial> = trials
         .iter()
         .zip(&scores)
-        .map(|((k, l, _), s)| Trial {
+        .map(|((k, l, _, _), s)| Trial {
             controller: k.name().into(),
             settings: l.clone(),
             score_m: s.is_finite().then_some(*s),
@@ -504,7 +596,7 @@ pub fn tune_grid(
         let finite = trials
             .iter()
             .zip(&scores)
-            .any(|((k, _, _), s)| *k == kind && s.is_finite());
+            .any(|((k, _, _, _), s)| *k == kind && s.is_finite());
         if !finite {
             return Err(ExperimentError::simulation(
                 format!("tune {}", kind.name()),
@@ -514,16 +606,40 @@ pub fn tune_grid(
             ));
         }
     }
-    let best = |kind: ControllerKind| {
+    let best_trial = |kind: ControllerKind| {
         trials
             .iter()
             .zip(&scores)
-            .filter(|((k, _, _), _)| *k == kind)
+            .filter(|((k, _, _, _), _)| *k == kind)
             .min_by(|a, b| a.1.total_cmp(b.1))
-            .map(|((_, _, c), _)| c.controllers.clone())
+            .map(|(t, _)| t)
+    };
+    let best = |kind: ControllerKind| {
+        best_trial(kind)
+            .map(|(_, _, _, c)| c.controllers.clone())
             // A controller the grid leaves out keeps the context's settings.
             .unwrap_or_else(|| ctx.controllers.clone())
     };
+    let mut edges = Vec::new();
+    for kind in [
+        ControllerKind::Ilc,
+        ControllerKind::Dlc,
+        ControllerKind::Vso,
+    ] {
+        for c in best_trial(kind)
+            .map(|(_, _, at, _)| at.as_slice())
+            .unwrap_or(&[])
+        {
+            if let (Some(side), Some(value)) = (edge_of(c.value, &c.values), c.value) {
+                edges.push(GridEdge {
+                    controller: kind.name().into(),
+                    key: c.key.into(),
+                    value,
+                    side,
+                });
+            }
+        }
+    }
     let (bi, bd, bv) = (
         best(ControllerKind::Ilc),
         best(ControllerKind::Dlc),
@@ -542,5 +658,32 @@ pub fn tune_grid(
         ilc: bi.ilc,
         dlc: bd.dlc,
         vso: bv.vso,
+        edges,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{edge_of, GridSide::*};
+
+    #[test]
+    fn an_edge_is_the_first_or_last_of_the_values_searched_and_not_a_limit() {
+        let v = |x: &[f64]| x.iter().map(|&x| Some(x)).collect::<Vec<_>>();
+        // Inside, either end, in any order of the file.
+        assert_eq!(edge_of(Some(0.8), &v(&[0.4, 0.8, 1.6])), None);
+        assert_eq!(edge_of(Some(1.6), &v(&[1.6, 0.4, 0.8])), Some(Largest));
+        assert_eq!(edge_of(Some(0.4), &v(&[1.6, 0.4, 0.8])), Some(Smallest));
+        // A gain of 0 is the least a gain can be; a key searched at one value has no
+        // edge.
+        assert_eq!(edge_of(Some(0.0), &v(&[0.0, 0.2])), None);
+        assert_eq!(edge_of(Some(2.0), &v(&[2.0])), None);
+        // Cutoffs: "none" (no Q-filter) lies beyond the largest cutoff and has nothing
+        // beyond it, so the largest cutoff is inside when "none" was searched too.
+        let q = [None, Some(0.5), Some(1.0)];
+        assert_eq!(edge_of(None, &q), None);
+        assert_eq!(edge_of(Some(1.0), &q), None);
+        assert_eq!(edge_of(Some(0.5), &q), Some(Smallest));
+        assert_eq!(edge_of(Some(1.0), &q[1..]), Some(Largest));
+        assert_eq!(edge_of(Some(0.5), &[None, Some(0.5)]), Some(Smallest));
+    }
 }

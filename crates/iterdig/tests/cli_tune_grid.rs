@@ -136,6 +136,35 @@ fn a_small_grid_chooses_the_point_a_direct_replay_ranks_best() {
     assert!(text.contains("ilc: not searched"), "{text}");
     assert!(text.contains("vso: not searched"), "{text}");
     assert!(text.contains("dlc: best of 4 settings"), "{text}");
+    // Its best point (20, 0.5 Hz) sits at the end of both keys of this grid: the largest
+    // half width, and the smallest cutoff ("none" lies beyond 0.5 Hz). `tune` says so on
+    // stderr and in `edges`.
+    for (key, value, side) in [
+        ("dlc.diff_half_width", 20.0, "largest"),
+        ("dlc.q_filter_hz", 0.5, "smallest"),
+    ] {
+        assert!(
+            err.contains(&format!("{key} = {value}, the {side} value searched")),
+            "{key}: {err}"
+        );
+        let edge = rep["edges"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|e| e["key"] == key)
+            .unwrap_or_else(|| panic!("{key}: {}", rep["edges"]));
+        assert_eq!(edge["value"].as_f64(), Some(value));
+        assert_eq!(
+            (edge["controller"].as_str(), edge["side"].as_str()),
+            (Some("dlc"), Some(side))
+        );
+    }
+    assert_eq!(
+        rep["edges"].as_array().unwrap().len(),
+        2,
+        "{}",
+        rep["edges"]
+    );
     let (_, best) = text
         .split_once("# best settings, for configs/controllers.toml:\n")
         .unwrap();

@@ -3,7 +3,7 @@
 use crate::error::{CliError, Result};
 use crate::output::{default_data_dir, outln, print_json, SetupArgs};
 use iterdig_experiments::replay::DEFAULT_REPEAT;
-use iterdig_experiments::tune::TuneGrid;
+use iterdig_experiments::tune::{GridSide, TuneGrid};
 use iterdig_experiments::ControllerSettings;
 use iterdig_io::read_dataset;
 use std::path::PathBuf;
@@ -82,6 +82,19 @@ pub fn run(a: Args) -> Result {
                 None => outln!("  diverged {}", t.settings)?,
             }
         }
+    }
+    // A best value at the end of its key's values may not be the optimum: say so, on
+    // stderr, so that the TOML below is not frozen unseen (docs/benchmark.md §3).
+    for e in &rep.edges {
+        let side = match e.side {
+            GridSide::Smallest => "smallest",
+            GridSide::Largest => "largest",
+        };
+        eprintln!(
+            "warning: the best {} point has {} = {}, the {side} value searched: the \
+             optimum may lie beyond it; widen the grid there (--grid)",
+            e.controller, e.key, e.value
+        );
     }
     let best = ControllerSettings {
         ilc: rep.ilc,
