@@ -6,20 +6,23 @@
 //!
 //! | cut | VSO min RMS, cm | VSO pass | DLC pass / RMS, cm | ILC pass / RMS, cm |
 //! |---|---|---|---|---|
-//! | A | 15.192–16.001 (sd 0.310) | 8–12 | 8 / 11.846–11.849 (sd 0.0007) | 7 / 14.095–14.105 (sd 0.0027) |
-//! | B | 15.049–15.308 (sd 0.097) | 8–12 | 8 / 12.066–12.068 (sd 0.0012) | 7 / 13.539–13.547 (sd 0.0026) |
-//! | C | 1.503–1.649 (sd 0.056) | 8–12 | 6 / 1.271–1.272 (sd 0.0005) | never (best 3.815–3.819 on pass 9) |
-//! | D | 1.467–1.604 (sd 0.045) | 7–16 | 6 / 1.245–1.246 (sd 0.0006) | never (best 4.097–4.100 on pass 9) |
+//! | A | 15.192–16.001 (sd 0.310) | 8–12 | 8 / 11.846–11.849 (sd 0.0007) | 3 / 14.915–14.930 (sd 0.0052) |
+//! | B | 15.049–15.308 (sd 0.097) | 8–12 | 8 / 12.066–12.068 (sd 0.0012) | 4 / 14.605–14.626 (sd 0.0071) |
+//! | C | 1.503–1.649 (sd 0.056) | 8–12 | 6 / 1.271–1.272 (sd 0.0005) | 7 / 1.016–1.035 (sd 0.0060) |
+//! | D | 1.467–1.604 (sd 0.045) | 7–16 | 6 / 1.245–1.246 (sd 0.0006) | 7 / 1.030–1.050 (sd 0.0072) |
 //!
 //! (Measured 2026-12-22 after the soil force was evaluated at every RK4 stage, a36a572:
-//! data/paper regenerated, `iterdig tune` moved the ILC's D gain 0.8 → 1.6.) Half and a
-//! quarter of the step (6, 12 substeps) stay inside these ranges or within 0.0001 cm of
-//! their edge (B DLC 12.0685 at 6 substeps; VSO min A 15.192, B 15.299, C 1.503, D
-//! 1.551 at both; DLC and ILC passes unchanged). The RMS bounds are 5 sd around the
-//! shipped value (at least 0.005 cm); the DLC and ILC passes are exact (the same on
-//! every stream and step). On the clay cuts C and D the ILC never gets down to the VSO
-//! minimum on any stream or step (its best pass, 9, is 2.2–2.6 cm above it; it rises
-//! again over the repeated passes), so its entry is `None`, "never". The VSO's pass,
+//! data/paper regenerated; the ILC column re-measured on 1b6fd2f, where `iterdig tune`
+//! on the widened grid moved the ILC's D gain 1.6 → 3.2 and its Q-filter 1 → 0.25 Hz;
+//! the VSO and DLC columns are the same bits.) Half and a quarter of the step (6, 12
+//! substeps) stay inside these ranges or within 0.0004 cm of their edge (B DLC 12.0685
+//! at 6 substeps; VSO min A 15.192, B 15.299, C 1.503, D 1.551 at both; the ILC 14.925,
+//! 14.611, 1.021, 1.033 on stream 1 and 14.915–14.930, 14.605–14.626, 1.016–1.035,
+//! 1.030–1.050 over streams 1–8 at 6 and 12 substeps; DLC and ILC passes unchanged).
+//! The RMS bounds are 5 sd around the shipped value (at least 0.005 cm); the DLC and
+//! ILC passes are exact (the same on every stream and step). The ILC now reaches the
+//! VSO minimum on every cut, on the sandy cuts A and B 5 and 4 passes before DLC (on
+//! a36a572 with D = 1.6 it was pass 7 on A, B and never on C, D). The VSO's pass,
 //! and so the "extra passes" column, is not a figure: the VSO flattens over the repeated passes and which of
 //! them is lowest is a draw of the noise (`the_vso_minimum_falls_on_the_same_pass`,
 //! ignored with these numbers).
@@ -69,17 +72,29 @@ const SHIPPED: [Row; 4] = [
         (15.192, 1.56),
         8,
         (11.848, 0.005),
-        Some((7, 14.100, 0.014)),
+        Some((3, 14.925, 0.027)),
     ),
     (
         "B",
         (15.299, 0.49),
         8,
         (12.068, 0.007),
-        Some((7, 13.543, 0.013)),
+        Some((4, 14.611, 0.036)),
     ),
-    ("C", (1.503, 0.28), 6, (1.272, 0.005), None),
-    ("D", (1.550, 0.23), 6, (1.246, 0.005), None),
+    (
+        "C",
+        (1.503, 0.28),
+        6,
+        (1.272, 0.005),
+        Some((7, 1.021, 0.031)),
+    ),
+    (
+        "D",
+        (1.550, 0.23),
+        6,
+        (1.246, 0.005),
+        Some((7, 1.033, 0.036)),
+    ),
 ];
 
 #[test]
@@ -115,20 +130,24 @@ fn table1_values() {
 ///
 /// | cut | ct | ILC | DLC | VSO |
 /// |---|---|---|---|---|
-/// | A | 27.618–27.622 (sd 0.0013) | 8.532–8.538 (0.0020) | 12.445–12.449 (0.0013) | 15.310–16.244 (0.345) |
-/// | B | 27.697–27.701 (0.0013) | 8.733–8.743 (0.0033) | 12.611–12.615 (0.0010) | 15.282–15.424 (0.046) |
-/// | C | 0.296–0.298 (0.0007) | 4.798–4.805 (0.0023) | 0.221–0.223 (0.0007) | 1.540–1.940 (0.120) |
-/// | D | 0.298–0.300 (0.0009) | 5.349–5.355 (0.0025) | 0.223–0.224 (0.0003) | 1.467–1.907 (0.132) |
+/// | A | 27.618–27.622 (sd 0.0013) | 5.704–5.737 (0.0121) | 12.445–12.449 (0.0013) | 15.310–16.244 (0.345) |
+/// | B | 27.697–27.701 (0.0013) | 5.595–5.620 (0.0084) | 12.611–12.615 (0.0010) | 15.282–15.424 (0.046) |
+/// | C | 0.296–0.298 (0.0007) | 0.248–0.254 (0.0020) | 0.221–0.223 (0.0007) | 1.540–1.940 (0.120) |
+/// | D | 0.298–0.300 (0.0009) | 0.248–0.258 (0.0035) | 0.223–0.224 (0.0003) | 1.467–1.907 (0.132) |
 ///
 /// (6 and 12 substeps, stream 1: inside these ranges, but A's VSO at 15.307 cm, 0.003
-/// cm under its range.) Bounds 5 sd around the shipped value, at least 0.005 cm. On
-/// the new physics (the soil force at every RK4 stage, a36a572; the ILC's D gain 1.6 by
-/// `iterdig tune`) the figures the README quoted before moved: the baseline ends at 27.6–27.7 cm on A, B (was 19–21.5), the VSO at 15.3–16.2,
-/// DLC 12.4–12.6, ILC 8.5–8.7 cm (were 12.7–13.6, 9.7–10.5, 6.5–7.6); and on C, D the
-/// ILC no longer ends with the learners at 0.17–0.22 cm but at 4.8–5.4 cm, above ct and
-/// the VSO (`the_ilc_ends_with_dlc_on_the_clay_cuts`, ignored with its numbers). On pass
-/// 1 the VSO is 5.95–15.25 cm ahead of the others on every stream and at 6 and 12
-/// substeps (29.8–33.1 cm against 36.2–47.5 cm), bound 3 cm. (Measured 2026-12-22.)
+/// cm under its range; the ILC 5.726, 5.610–5.611, 0.253, 0.251–0.252 cm, and over
+/// streams 1–8 at 6 and 12 substeps 5.704–5.745 on A, 0.248–0.259 on D.) Bounds 5 sd
+/// around the shipped value, at least 0.005 cm. On the new physics (the soil force at
+/// every RK4 stage, a36a572) the figures the README quoted before moved: the baseline
+/// ends at 27.6–27.7 cm on A, B (was 19–21.5), the VSO at 15.3–16.2, DLC 12.4–12.6 cm
+/// (were 12.7–13.6, 9.7–10.5). The ILC column is re-measured on 1b6fd2f (`iterdig tune`
+/// on the widened grid: D gain 1.6 → 3.2, Q-filter 1 → 0.25 Hz; ct, DLC and VSO the
+/// same bits): it ends at 5.6–5.7 cm on A, B (8.5–8.7 with D = 1.6, 6.5–7.6 before
+/// a36a572), and on C, D with DLC again, 0.25 cm (4.8–5.4 with D = 1.6;
+/// `the_ilc_ends_with_dlc_on_the_clay_cuts`). On pass 1 the VSO is 5.95–15.25 cm ahead
+/// of the others on every stream and at 6 and 12 substeps (29.8–33.1 cm against
+/// 36.2–47.5 cm), bound 3 cm. (Measured 2026-12-22.)
 /// (controller, last-pass RMS cm, bound cm).
 type EndValue = (ControllerKind, f64, f64);
 
@@ -139,7 +158,7 @@ fn replay_end_values_and_pass_one() {
             "A",
             [
                 (Ct, 27.621, 0.007),
-                (Ilc, 8.538, 0.011),
+                (Ilc, 5.737, 0.061),
                 (Dlc, 12.449, 0.007),
                 (Vso, 15.310, 1.73),
             ],
@@ -148,7 +167,7 @@ fn replay_end_values_and_pass_one() {
             "B",
             [
                 (Ct, 27.698, 0.007),
-                (Ilc, 8.739, 0.017),
+                (Ilc, 5.610, 0.042),
                 (Dlc, 12.613, 0.006),
                 (Vso, 15.334, 0.24),
             ],
@@ -157,7 +176,7 @@ fn replay_end_values_and_pass_one() {
             "C",
             [
                 (Ct, 0.297, 0.005),
-                (Ilc, 4.803, 0.012),
+                (Ilc, 0.254, 0.010),
                 (Dlc, 0.222, 0.005),
                 (Vso, 1.775, 0.61),
             ],
@@ -166,7 +185,7 @@ fn replay_end_values_and_pass_one() {
             "D",
             [
                 (Ct, 0.300, 0.005),
-                (Ilc, 5.355, 0.013),
+                (Ilc, 0.252, 0.018),
                 (Dlc, 0.223, 0.005),
                 (Vso, 1.725, 0.66),
             ],
@@ -226,13 +245,13 @@ fn the_vso_minimum_falls_on_the_same_pass() {
 }
 
 /// The README's "the learners end at 0.17–0.22 cm" on the clay cuts C and D, for the
-/// ILC: it ends with DLC (within 0.05 cm of it). It does not on the new physics (the
-/// soil force at every RK4 stage, a36a572; ILC D gain 1.6): the ILC's last pass is
-/// 4.798–4.805 cm (C) and 5.349–5.355 cm (D) over encoder streams 1–8 (4.80, 5.35 at 6
-/// and 12 substeps) against DLC's 0.221–0.224 cm; its best is pass 9 (3.82, 4.10 cm)
-/// and it rises again over the later passes, above ct (0.30 cm) and the VSO (1.7–1.9 cm).
+/// ILC: it ends with DLC (within 0.05 cm of it). It holds again on 1b6fd2f (ILC D gain
+/// 3.2, Q-filter 0.25 Hz by `iterdig tune` on the widened grid): the ILC's last pass is
+/// 0.248–0.254 cm (C) and 0.248–0.259 cm (D) against DLC's 0.221–0.223 / 0.223–0.224
+/// cm, ILC − DLC 0.025–0.032 (C) and 0.025–0.036 cm (D) over encoder streams 1–8 × 3,
+/// 6, 12 substeps, so at least 0.014 cm to spare. (With D = 1.6, a36a572, it did not:
+/// 4.80 / 5.35 cm, its best pass 9 at 3.82 / 4.10 cm, then rising again.)
 #[test]
-#[ignore = "numbers: on C and D the ILC ends at 4.80 / 5.35 cm (streams 1–8: 4.798–4.805, 5.349–5.355; same at 6, 12 substeps), DLC at 0.22 cm; its best is pass 9 (3.82 / 4.10 cm), then it rises again"]
 fn the_ilc_ends_with_dlc_on_the_clay_cuts() {
     for c in &reps()[2..] {
         let last = |k: ControllerKind| *c.run(k).unwrap().rms_m.last().unwrap() * CM;
