@@ -104,10 +104,13 @@ fn ct_does_not_learn() {
 /// 24 runs per cut; over the 30 repeats the DLC spans ≤ 0.077 mm (A). The bound is 6.5×
 /// the largest of these (5.5× on the rock capture from the near side, f6cb4d3, where B
 /// spanned 0.091 mm; 7.9× on the avalanche's projection step, 0.063 mm; 4.6× before it,
-/// B 0.111 mm). The ILC moves far more there on every cut (A 35.0–35.1, B 60.8–61.0,
-/// C 6.9–7.0, D 4.6 mm in the same runs; on f6cb4d3 it had converged on C and D,
-/// 0.82–0.85, 0.04–0.09 mm), so the bound tells the two apart on every cut now. A drift
-/// under longer repeats is `repeat_edges.rs`'s.
+/// B 0.111 mm). The ILC, re-measured on 1b6fd2f (D gain 3.2, Q-filter 0.25 Hz by
+/// `iterdig tune` on the widened grid), moves far more on A and B (55.4–55.8, 45.0–45.2
+/// mm in the same runs) and a little more on C (0.59–0.79 mm), but on D it has
+/// converged and stays under the bound (0.035–0.23 mm), as on f6cb4d3 (C 0.82–0.85, D
+/// 0.04–0.09 mm); with D = 1.6 (a36a572) it was A 35.0–35.1, B 60.8–61.0, C 6.9–7.0,
+/// D 4.6 mm. So the bound tells the two apart on A, B and C, not on D. A drift under
+/// longer repeats is `repeat_edges.rs`'s.
 /// (Before issue 8 §3–4 the DLC drifted by up to 6 mm within these passes and the bound
 /// was 1 cm.)
 #[test]
@@ -139,26 +142,19 @@ fn dlc_settles_within_one_pass_of_a_repeated_disturbance() {
 /// (c) ILC and DLC end (last repeated pass) below the VSO minimum on every cut. Held
 /// from the converged avalanche's regeneration until the soil force was evaluated at
 /// every RK4 stage (it did not before it: the ILC with D = 1.6 ended at 7.70 / 7.90 cm
-/// on C / D against a VSO minimum of 4.33 / 4.34 cm). On the data regenerated
-/// 2026-12-22 with the soil force at every RK4 stage (a36a572) it does not hold for the
-/// ILC on C and D (ignored, with the numbers). Measured over encoder streams 1–8 and 3,
-/// 6, 12 substeps (`iterdig replay --json --config F`), last pass against the VSO
-/// minimum (cm): A ILC 8.532–8.538, DLC 12.445–12.449 vs 15.192–16.002; B 8.733–8.743,
-/// 12.611–12.616 vs 15.049–15.308; C ILC 4.798–4.805 (fails), DLC 0.221–0.223 vs
-/// 1.503–1.649; D ILC 5.347–5.355 (fails), DLC 0.223–0.224 vs 1.467–1.604. DLC holds
-/// on every cut, smallest margin 1.24 cm (D), 28 sd of the VSO minimum's spread there
-/// (sd 0.045 cm); the ILC's largest shortfall is 3.89 cm (D, 5.355 against 1.467). (On
-/// the rock capture from the near side, f6cb4d3: A ILC 7.080–7.087, DLC 10.069–10.071
-/// vs 12.700–13.311; B 6.600–6.606, 9.692–9.696 vs 12.323–12.561; C 0.172–0.174,
-/// 0.221–0.223 vs 1.502–1.646; D 0.172–0.175, 0.223–0.224 vs 1.466–1.607.)
+/// on C / D against a VSO minimum of 4.33 / 4.34 cm); on a36a572 (ILC D gain 1.6) it
+/// did not hold for the ILC on C and D (4.80 / 5.35 cm against 1.50 / 1.47 cm); it holds
+/// again on 1b6fd2f (ILC D gain 3.2, Q-filter 0.25 Hz by `iterdig tune` on the widened
+/// grid). Measured there over encoder streams 1–8 and 3, 6, 12 substeps (`iterdig
+/// replay --json --config F`), last pass against the VSO minimum (cm): A ILC
+/// 5.704–5.745, DLC 12.445–12.449 vs 15.192–16.002; B 5.595–5.620, 12.611–12.616 vs
+/// 15.049–15.308; C 0.248–0.254, 0.221–0.223 vs 1.503–1.649; D 0.248–0.259,
+/// 0.223–0.224 vs 1.467–1.604. Smallest margin 1.21 cm (D's ILC; D's DLC 1.24 cm), 27
+/// sd of the VSO minimum's spread there (sd 0.045 cm). (On the rock capture from the
+/// near side, f6cb4d3: A ILC 7.080–7.087, DLC 10.069–10.071 vs 12.700–13.311; B
+/// 6.600–6.606, 9.692–9.696 vs 12.323–12.561; C 0.172–0.174, 0.221–0.223 vs
+/// 1.502–1.646; D 0.172–0.175, 0.223–0.224 vs 1.466–1.607.)
 #[test]
-#[ignore = "numbers: does not hold for the ILC on C and D on the data regenerated 2026-12-22 \
-            with the soil force at every RK4 stage (a36a572): the ILC's last pass is \
-            4.798–4.805 cm on C against a VSO minimum of 1.503–1.649 cm, 5.347–5.355 cm on D \
-            against 1.467–1.604 cm (encoder streams 1–8, 3/6/12 substeps; shipped C 4.80 vs \
-            1.50, D 5.36 vs 1.55); the ILC never reaches the VSO minimum there (Table I). \
-            A, B and DLC everywhere hold: A ILC 8.53, DLC 12.45 vs 15.19–16.00; B 8.73–8.74, \
-            12.61 vs 15.05–15.31; C, D DLC 0.22 cm (smallest margin 1.24 cm, D)"]
 fn learners_end_below_the_vso_minimum() {
     let mut failures = Vec::new();
     for c in reps() {
@@ -277,16 +273,20 @@ fn dlc_reaches_the_vso_minimum_within_two_passes() {
 }
 
 /// (d) The paper's conclusion, second half: DLC reaches the VSO minimum no later than
-/// ILC, on every cut.
+/// ILC, on every cut. On 1b6fd2f (the ILC fairly tuned on the widened grid: D gain 3.2,
+/// Q-filter 0.25 Hz) the ILC is first on the sandy cuts by 5 and 4 passes; measured
+/// over encoder streams 1–8 × 3, 6, 12 substeps (`iterdig table1 --json --config F`),
+/// the passes are the same on every run: DLC 8 / 8 / 6 / 6, ILC 3 / 4 / 7 / 7 (A–D).
+/// (With D = 1.6, a36a572: DLC 8 vs ILC 7 on A, B; the ILC never reached it on C, D.)
 #[test]
-#[ignore = "numbers: does not hold on the data regenerated 2026-12-22 with the soil force at \
-            every RK4 stage (a36a572): on the sandy-clay-loam cuts DLC reaches the VSO minimum \
-            one pass after the ILC: A pass 8 (11.85 cm) vs ILC 7 (14.10 cm), B pass 8 (12.07) \
-            vs ILC 7 (13.54), the same passes on encoder streams 1–8 and at 6 and 12 \
-            substeps; on C and D DLC is first (pass 6; the ILC never reaches the VSO \
-            minimum there). On the rock capture from the near side (f6cb4d3): A 7 vs 6 \
-            (11.96 vs 12.01 cm), B 7 vs 6 (11.34 vs 11.47); on C and D DLC 6 vs ILC 9. \
-            docs/benchmark.md §4"]
+#[ignore = "numbers: does not hold on 1b6fd2f (ILC D gain 3.2, Q-filter 0.25 Hz by the fair \
+            tuning on the widened grid): on the sandy-clay-loam cuts the ILC reaches the VSO \
+            minimum well before DLC: A ILC pass 3 (14.92 cm) vs DLC 8 (11.85 cm), B ILC 4 \
+            (14.61) vs DLC 8 (12.07), the same passes on encoder streams 1–8 and at 3, 6 and \
+            12 substeps; on C and D DLC is first, pass 6 (1.27, 1.25 cm) vs ILC 7 (1.02, \
+            1.03). On a36a572 (ILC D 1.6): A, B DLC 8 vs ILC 7, C, D ILC never; on the rock \
+            capture from the near side (f6cb4d3): A 7 vs 6 (11.96 vs 12.01 cm), B 7 vs 6 \
+            (11.34 vs 11.47); on C and D DLC 6 vs ILC 9. docs/benchmark.md §4"]
 fn dlc_reaches_the_vso_minimum_before_ilc() {
     let rows = table1(reps()).cuts;
     let mut failures = Vec::new();
