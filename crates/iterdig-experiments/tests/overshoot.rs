@@ -20,41 +20,41 @@
 //!
 //! Measured (shipped settings; cm except ‖Δd‖), with the spread over encoder streams
 //! 1–8 (`sensors.seed`, shipped 1) and at 6 and 12 substeps (stream 1), on the data
-//! regenerated 2026-12-22 with the soil force at every RK4 stage (a36a572; A and B's
-//! data changed, and the ILC's D gain moved 0.8 → 1.6):
+//! of the soil force at every RK4 stage (a36a572) with the ILC re-tuned 2026-12-22
+//! (1b6fd2f: D 1.6 → 3.2 cmd·s/rad, Q-filter 1 → 0.25 Hz; the data, ‖Δd‖, T·Δd and
+//! every DLC figure unchanged to the bit):
 //!
 //! | cut, pass | ‖Δd‖ | T·Δd | ILC k → k+1 (rise) | (7) predicts | DLC rise | ILC at ±1 |
 //! |---|---|---|---|---|---|---|
-//! | A 2 | **0.178** | 7.48 | 47.47 → 25.31 (−22.17) | 25.14 | −23.49 | 54 % |
-//! | A 4 | 0.064 | 3.63 | 23.34 → 25.84 (+2.50–2.51) | 23.43 | +1.12 | 53 % |
-//! | A 8 | 0.088 | 2.48 | 14.10 → 15.42 (+1.31–1.32) | 14.15 | −7.97 | 49 % |
-//! | B 2 | **0.175** | 7.41 | 47.31 → 24.55 (−22.75) | 24.80 | −24.08 | 53 % |
-//! | B 4 | 0.062 | 3.64 | 24.26 → 25.41 (+1.14–1.15) | 23.45 | +0.39 | 53 % |
-//! | B 8 | 0.110 | 3.00 | 13.54 → 19.07 (+5.53–5.54) | 14.29 | −7.96 | 49 % |
-//! | C 3 | **0.324** | 6.08 | 9.64 → 10.43 (+0.79–0.80) | 5.88 | −2.91 | 24 % |
-//! | C 4 | 0.229 | 4.56 | 10.43 → 13.37 (+2.94) | 8.98 | −1.19 | 13 % |
-//! | C 10, 11 | 0.001, 0 | 0.03, 0 | 3.82 → 3.91 → 4.11 (+0.09, +0.20) | 3.91, 4.11 | −0.00 | 0 % |
-//! | D 3 | **0.311** | 6.03 | 10.02 → 9.66 (−0.36) | 5.78 | −2.79 | 24 % |
-//! | D 4 | 0.236 | 4.73 | 9.66 → 12.93 (+3.27–3.28) | 8.44 | −0.94 | 13 % |
-//! | D 10–13 | ≤ 0.001 | ≤ 0.03 | 4.10 → 4.90 (+0.13, +0.18, +0.21, +0.27) | = replay | ±0.00 | 0 % |
+//! | A 2 | **0.178** | 7.48 | 47.47 → 21.16 (−26.32) | 22.58–22.59 | −23.49 | 53 % |
+//! | A 4 | 0.064 | 3.63 | 14.92 → 14.70 (−0.21 to −0.24) | 13.71–13.73 | +1.12 | 53 % |
+//! | A 8 | 0.088 | 2.48 | 9.56 → 19.32 (+9.75–9.77) | 10.08–10.10 | −7.97 | 49 % |
+//! | B 2 | **0.175** | 7.41 | 47.31 → 20.74 (−26.57) | 22.44–22.45 | −24.08 | 51 % |
+//! | B 4 | 0.062 | 3.64 | 15.55 → 14.61 (−0.92 to −0.95) | 13.91–13.93 | +0.38–0.39 | 53 % |
+//! | B 8 | 0.110 | 3.00 | 9.22 → 22.78 (+13.55–13.58) | 10.11–10.12 | −7.96 | 49 % |
+//! | C 3 | **0.324** | 6.08 | 11.56 → 12.19 (+0.63–0.64) | 9.38–9.39 | −2.91 | 19 % |
+//! | C 4 | 0.229 | 4.56 | 12.19 → 9.96 (−2.22 to −2.24) | 8.94–8.96 | −1.19 | 2 % |
+//! | D 3 | **0.311** | 6.03 | 11.93 → 11.58 (−0.34 to −0.36) | 9.36–9.37 | −2.79 | 18 % |
+//! | D 4 | 0.236 | 4.73 | 11.58 → 9.76 (−1.81 to −1.82) | 8.62–8.64 | −0.94 | 2 % |
 //!
 //! (bold: the largest ‖Δd‖ of the cut; on every pass not listed the ILC falls.) The
-//! ILC rises on the same 13 passes on every stream 1–8 and at h/2, h/4. Over the
-//! streams every figure moves by ≤ 0.016 cm (sd of a per-pass rise ≤ 0.0049 cm, of
-//! (7)'s prediction ≤ 0.0039 cm), at 6 and 12 substeps by ≤ 0.004 cm. (On the held
-//! soil force of f6cb4d3 the ILC rose on 5 passes, A 8, B 4, 8, C 4, D 4, and the
-//! largest ‖Δd‖ of A, B was pass 8, 0.273 / 0.282.)
+//! ILC rises on the same 3 passes, A 8, B 8 and C 3, on every stream 1–8 and at h/2,
+//! h/4; DLC rises on A 4, 9 and B 3, 4, 9 (+0.38 to +1.12 cm). Over the streams an
+//! ILC figure moves by ≤ 0.077 cm (sd of a per-pass rise ≤ 0.023 cm, C and D pass 6,
+//! of (7)'s prediction ≤ 0.016 cm; a DLC figure by ≤ 0.010 cm, sd ≤ 0.003 cm), at 6
+//! and 12 substeps by ≤ 0.0064 cm. (With D 1.6 the ILC rose on 13 passes, A 4, 8,
+//! B 4, 8, C 3, 4, 10, 11, D 4, 10–13, and its rise's sd was ≤ 0.0049 cm.)
 //!
 //! What holds: DLC rises less than the ILC on every pass where the ILC rises (by
-//! ≥ 0.09 cm; DLC itself rises on A 4 and B 4). Where no command of the learner is at
-//! ±1 (C passes 6–11, D 6–13) (7) predicts the pass to 0.0187 cm (ILC) and 0.0032 cm
-//! (DLC), but for the ILC only 2 such passes per clay cut are moved by the disturbance
-//! term by > 0.1 cm. What does not (ignored with the numbers): the largest ‖Δd‖ of A
-//! and B is now pass 2, where every learner falls by 22–24 cm; C rises on its largest
-//! change (pass 3), D falls there and rises one pass after; the ILC drifts up by
-//! 0.09–0.27 cm a pass from C 10 and D 10 on, the repeated pass (Δd = 0) included,
-//! where (7) equals the replay (≤ 0.001 cm), so "above what (7) predicts" fails there;
-//! on the 7 earlier rising passes (7) lies 1.26–4.78 cm below the replay.
+//! ≥ 3.5 cm; it falls on all three); wherever the ILC rises the replay lies above (7)
+//! (by 2.80–12.68 cm); where no command of the learner is at ±1 (ILC C passes 6–11,
+//! D 5–13; DLC C 6–11, D 6–13) (7) predicts the pass to 0.0129 cm (ILC) and
+//! 0.0032 cm (DLC), and the disturbance term moves 3 such passes per clay cut and
+//! learner (6–8) by > 0.1 cm. What does not (ignored with the numbers): the largest
+//! ‖Δd‖ of A and B is pass 2, where every learner falls by 23–27 cm, and the ILC
+//! rises on pass 8, the second largest; on C the ILC rises on the largest change
+//! (pass 3), on D it falls there and on every later pass; (7) lies 2.80–12.68 cm
+//! below the three rising passes.
 
 mod common;
 use common::paper_cuts;
@@ -69,20 +69,21 @@ use std::sync::OnceLock;
 
 const CM: f64 = 100.0;
 
-/// A per-pass RMS "rises" when it grows by more than this, m: 0.03 cm, 5 sd of a
-/// rise's spread over encoder streams 1–8 rounded up to whole 0.01 cm (sd ≤ 0.0049 cm,
-/// 5 sd 0.025 cm; 0.0034 cm and 0.02 cm on f6cb4d3's held soil force). The smallest
-/// rise measured is C pass 10, 0.087–0.092 cm; the nearest to the bound otherwise
-/// is D pass 12's DLC, +0.002–0.005 cm, and D pass 9's ILC, −0.047 to −0.043 cm, over
-/// streams 1–8 and h/2, h/4.
-const RISE_M: f64 = 0.03 / CM;
+/// A per-pass RMS "rises" when it grows by more than this, m: 0.12 cm, 5 sd of a
+/// rise's spread over encoder streams 1–8 rounded up to whole 0.01 cm (sd ≤ 0.0230 cm,
+/// the ILC's C pass 6, 5 sd 0.115 cm; DLC's sd ≤ 0.0028 cm; with the ILC's D 1.6 the
+/// sd was ≤ 0.0049 cm and the bound 0.03 cm, 0.02 cm on f6cb4d3). The smallest rise
+/// measured is DLC's B pass 4, +0.385–0.390 cm (the ILC's C pass 3, +0.629–0.639 cm);
+/// the nearest to the bound from below is DLC's D pass 12, +0.002–0.005 cm, over
+/// streams 1–8 and h/2, h/4: the bound sorts no pass otherwise than 0.03 cm would.
+const RISE_M: f64 = 0.12 / CM;
 
-/// (7)'s prediction within this of the pass, m, where no command is at ±1: 0.03 cm.
-/// Measured ≤ 0.0187 cm (ILC, C pass 6, stream 4) and ≤ 0.0032 cm (DLC, C pass 6) over
-/// encoder streams 1–8, 0.0171 / 0.0030 cm at 6 and 12 substeps; sd ≤ 0.0010 cm: the
-/// largest plus 6 sd is 0.025 cm, rounded up to whole 0.01 cm as before (0.0098 +
-/// 6 × 0.0009 cm, bound 0.02 cm, on f6cb4d3).
-const SUPERPOSITION_M: f64 = 0.03 / CM;
+/// (7)'s prediction within this of the pass, m, where no command is at ±1: 0.02 cm.
+/// Measured ≤ 0.0129 cm (ILC, C pass 6, stream 4) and ≤ 0.0032 cm (DLC, C pass 6) over
+/// encoder streams 1–8, 0.0105 / 0.0030 cm at 6 and 12 substeps; sd ≤ 0.00095 cm: the
+/// largest plus 6 sd is 0.0186 cm, rounded up to whole 0.01 cm as before (with the
+/// ILC's D 1.6: 0.0187 + 6 × 0.0010 cm, bound 0.03 cm; 0.02 cm on f6cb4d3).
+const SUPERPOSITION_M: f64 = 0.02 / CM;
 
 /// One learner on pass k+1 (`pass`), m.
 #[derive(Clone, Debug)]
@@ -259,12 +260,12 @@ fn ilc_rises(c: &Cut) -> Vec<usize> {
 
 /// (7) term by term: where the learner sends no command at ±1 (in the pass and in its
 /// d_k-repeated twin), its pass is the learning term plus the loop's response to the
-/// change of the disturbance, to 0.03 cm. Not a tautology: the disturbance term moves
-/// these passes by up to 0.38 cm (DLC D 6: 0.87 repeated, 1.25 replayed; 0.9 cm on
-/// f6cb4d3), and the clay cuts give 3 such passes per learner where it moves them
-/// by more than 0.1 cm.
+/// change of the disturbance, to 0.02 cm. Not a tautology: the disturbance term moves
+/// these passes by up to 0.60 cm (ILC C 6: 3.26 repeated, 2.67 replayed; 0.38 cm,
+/// DLC D 6, with the ILC's D 1.6), and the clay cuts give 3 such passes per learner
+/// (6, 7, 8) where it moves them by more than 0.1 cm: the fewest 0.111–0.121 cm (ILC
+/// D 8) over streams 1–8 and h/2, h/4 (with D 1.6 the ILC had 2, 6 and 7).
 #[test]
-#[ignore = "numbers: (7) holds within 0.03 cm where no command is at ±1 (C 6–11, D 6–13; ≤ 0.0187 cm ILC, ≤ 0.0032 cm DLC over streams 1–8 and h/2, h/4), but for the ILC only 2 such passes per clay cut (C, D 6 and 7) are moved by T·Δd by > 0.1 cm (C 6: 5.84 repeated, 6.05 replayed; C 7: 4.18, 4.41), against the 3 asserted; DLC has 3 on C and D; the same on every stream and step"]
 fn the_disturbance_term_of_7_adds_where_no_command_is_at_the_clamp() {
     for c in cuts() {
         for (name, pick) in [
@@ -312,7 +313,7 @@ fn the_disturbance_term_of_7_adds_where_no_command_is_at_the_clamp() {
 /// (pass 8 on f6cb4d3), on A its largest rise; on the repeated pass (Δd = 0) it does
 /// not rise on any cut.
 #[test]
-#[ignore = "numbers: the largest ‖d_{k+1} − d_k‖ of A and B is now pass 2 (0.178, 0.175; pass 8 0.088, 0.110), where the ILC falls 22.17 / 22.75 cm; it rises on A 4, 8 (+2.50, +1.32; A's largest rise is pass 4), B 4, 8 (+1.15, +5.53); on the repeated pass it falls on A, B (−3.37, −4.25) but rises on C 11 (+0.20) and D 13 (+0.27 cm); spread ≤ 0.016 cm over streams 1–8 and h/2, h/4"]
+#[ignore = "numbers: the largest ‖d_{k+1} − d_k‖ of A and B is pass 2 (0.178, 0.175), where the ILC falls 26.32 / 26.57 cm; it rises on pass 8 alone (+9.75–9.77, +13.55–13.58 cm; A's largest rise), the second largest change (0.088, 0.110); on the repeated pass it falls on every cut (A −8.29, B −12.94 to −12.96, C −0.03 to −0.05, D −0.00 to −0.01 cm); spread ≤ 0.03 cm over streams 1–8 and h/2, h/4 (ILC D 3.2, Q 0.25 Hz)"]
 fn on_a_and_b_the_ilc_rises_where_the_disturbance_changes_most() {
     for name in ["A", "B"] {
         let c = cut(name);
@@ -340,10 +341,10 @@ fn on_a_and_b_the_ilc_rises_where_the_disturbance_changes_most() {
 }
 
 /// "DLC rises less": on every pass where the ILC rises, DLC's rise is smaller by more
-/// than 0.03 cm (the rise bound). Measured margin 0.091–0.097 cm on C pass 10 (ILC
-/// +0.09, DLC −0.00), 0.13–0.28 cm on C 11, D 10–13, 0.75–0.76 cm on B 4 and 1.39 cm
-/// on A 4 (where DLC rises too, +0.39 / +1.12 cm), 3.70–13.50 cm elsewhere, over
-/// streams 1–8, h/2 and h/4 (on f6cb4d3: DLC fell on all five, margin ≥ 0.54 cm).
+/// than 0.12 cm (the rise bound). DLC falls on all three: measured margin
+/// 3.538–3.546 cm on C pass 3 (ILC +0.63, DLC −2.91), 17.72–17.74 cm on A 8 and
+/// 21.52–21.54 cm on B 8, over streams 1–8, h/2 and h/4 (with the ILC's D 1.6: 13
+/// passes, margin ≥ 0.091 cm; on f6cb4d3: DLC fell on all five, margin ≥ 0.54 cm).
 #[test]
 fn the_dlc_rises_less_where_the_ilc_rises() {
     each_ilc_rise(|c, p| {
@@ -365,9 +366,9 @@ fn the_dlc_rises_less_where_the_ilc_rises() {
     });
 }
 
-/// Runs `check` on every pass where the ILC rises, and asserts there are the 13
-/// measured (the same 13 on every stream 1–8 and at h/2, h/4; 5 on f6cb4d3, A 8, B 4,
-/// 8, C 4, D 4).
+/// Runs `check` on every pass where the ILC rises, and asserts there are the 3
+/// measured (the same 3 on every stream 1–8 and at h/2, h/4; with the ILC's D 1.6 13,
+/// A 4, 8, B 4, 8, C 3, 4, 10, 11, D 4, 10–13; 5 on f6cb4d3, A 8, B 4, 8, C 4, D 4).
 fn each_ilc_rise(check: impl Fn(&Cut, &PassRow)) {
     let mut checked = 0;
     for c in cuts() {
@@ -376,15 +377,12 @@ fn each_ilc_rise(check: impl Fn(&Cut, &PassRow)) {
             checked += 1;
         }
     }
-    assert_eq!(
-        checked, 13,
-        "the ILC rises on A 4, 8, B 4, 8, C 3, 4, 10, 11, D 4, 10, 11, 12, 13"
-    );
+    assert_eq!(checked, 3, "the ILC rises on A 8, B 8, C 3");
 }
 
 /// README: on C and D the ILC overshoots "one pass after" the largest change of d.
 #[test]
-#[ignore = "numbers: the largest ‖Δd‖ is pass 3 on both (0.324 / 0.311 against 0.300 / 0.269 on pass 2); D holds (falls −0.36 on 3, rises +3.27–3.28 cm on 4), but C rises on pass 3 too (+0.79–0.80 cm; then +2.94 on 4); spread ≤ 0.01 cm over streams 1–8 and h/2, h/4"]
+#[ignore = "numbers: the largest ‖Δd‖ is pass 3 on both (0.324 / 0.311 against 0.300 / 0.269 on pass 2); C rises on pass 3 itself (+0.63–0.64 cm) and falls on 4 (−2.22 to −2.24), D falls on 3 (−0.34 to −0.36) and on 4 (−1.81 to −1.82 cm) and rises on no pass; spread ≤ 0.02 cm over streams 1–8 and h/2, h/4 (ILC D 3.2, Q 0.25 Hz)"]
 fn on_c_and_d_the_ilc_rises_one_pass_after_the_largest_change() {
     for name in ["C", "D"] {
         let c = cut(name);
@@ -403,9 +401,12 @@ fn on_c_and_d_the_ilc_rises_one_pass_after_the_largest_change() {
 
 /// README: the ILC overshoots "by more than the linear disturbance term of (7)
 /// predicts": on every pass where it rises, the replayed pass lies above (7)'s
-/// prediction by more than the bound (7) meets where no command is at ±1.
+/// prediction by more than the bound (7) meets where no command is at ±1. Smallest
+/// margin C pass 3 (12.19 against 9.38 cm, 2.803–2.806 cm), then A 8 (19.32 against
+/// 10.09, 9.22–9.24 cm) and B 8 (22.78 against 10.11, 12.66–12.68 cm), over encoder
+/// streams 1–8 and h/2, h/4 (with the ILC's D 1.6 it failed on the late rises C 10, 11,
+/// D 10–13, where (7) equalled the replay; those passes now fall).
 #[test]
-#[ignore = "numbers: on A 4, 8, B 4, 8, C 3, 4, D 4 the replay lies 1.26–4.78 cm above (7) (A 8 15.42 against 14.15, B 8 19.07 against 14.29), but on the ILC's late rises C 10, 11, D 10–13 (+0.09 to +0.27 cm, no command at ±1, Δd ≤ 0.001) (7) equals the replay to ≤ 0.001 cm; spread ≤ 0.016 cm over streams 1–8 and h/2, h/4"]
 fn where_the_ilc_rises_it_rises_above_what_7_predicts() {
     each_ilc_rise(|c, p| {
         assert!(
@@ -422,7 +423,7 @@ fn where_the_ilc_rises_it_rises_above_what_7_predicts() {
 /// The claim as stated: the ILC's RMS rises on the pass where the recorded disturbance
 /// changes most, and on no other.
 #[test]
-#[ignore = "numbers: the ILC rises on A 4, 8 (+2.50, +1.32 cm), B 4, 8 (+1.15, +5.53), C 3, 4, 10, 11 (+0.79, +2.94, +0.09, +0.20), D 4, 10–13 (+3.27, +0.13 to +0.27); the largest ‖d_{k+1} − d_k‖ is pass 2 on A, B (0.178, 0.175), where the ILC falls 22.17 / 22.75 cm, and pass 3 on C, D (0.324, 0.311), where C rises (+0.79) and D falls (−0.36). Spread over streams 1–8 and h/2, h/4 ≤ 0.016 cm"]
+#[ignore = "numbers: the ILC rises on A 8 (+9.75 cm), B 8 (+13.56) and C 3 (+0.63) only; the largest ‖d_{k+1} − d_k‖ is pass 2 on A, B (0.178, 0.175; pass 8 0.088, 0.110), where the ILC falls 26.32 / 26.57 cm, and pass 3 on C, D (0.324, 0.311): C holds, D falls there (−0.35) and rises on no pass. Spread over streams 1–8 and h/2, h/4 ≤ 0.03 cm (ILC D 3.2, Q 0.25 Hz)"]
 fn the_ilc_rises_only_where_the_disturbance_changes_most() {
     for c in cuts() {
         assert_eq!(ilc_rises(c), [largest_change(c)], "cut {}", c.name);
@@ -432,7 +433,7 @@ fn the_ilc_rises_only_where_the_disturbance_changes_most() {
 /// "As (10) predicts": the size of each overshoot is (7)'s prediction (the same bound
 /// as where no command is at ±1).
 #[test]
-#[ignore = "numbers: (7) lies 1.26–4.78 cm below the 7 early rising passes and predicts a fall on four of them (B 4, C 3, C 4, D 4; small rises on A 4, A 8, B 8): A 4 23.43 cm (replay 25.84, previous 23.34), A 8 14.15 (15.42, 14.10), B 4 23.45 (25.41, 24.26), B 8 14.29 (19.07, 13.54), C 3 5.88 (10.43, 9.64), C 4 8.98 (13.37, 10.43), D 4 8.44 (12.93, 9.66), the ILC at ±1 on 13–54 % of their samples; on the late rises C 10, 11, D 10–13 (no command at ±1) it equals the replay to ≤ 0.001 cm; spread ≤ 0.016 cm over streams 1–8 and h/2, h/4"]
+#[ignore = "numbers: (7) lies 2.80–12.68 cm below the 3 passes where the ILC rises: A 8 10.09 cm (replay 19.32, previous 9.56), B 8 10.11 (22.78, 9.22), C 3 9.38 (12.19, 11.56), a rise of +0.53 / +0.89 against +9.75 / +13.56 and a fall (−2.18) against +0.63; the ILC at ±1 on 49 / 49 / 19 % of their samples; spread ≤ 0.03 cm over streams 1–8 and h/2, h/4 (ILC D 3.2, Q 0.25 Hz)"]
 fn the_overshoot_is_the_size_7_predicts() {
     for c in cuts() {
         for p in c.rows.iter().filter(|p| p.ilc.rise > RISE_M) {
