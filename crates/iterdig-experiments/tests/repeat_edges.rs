@@ -17,15 +17,20 @@
 //! The 1 mm bound is 13× the largest; the old climb (1.5–2.2 cm) is ≥ 15× the bound.
 //!
 //! ILC needs several passes to converge (7): on cuts A and B it is still far off at the
-//! first repeated pass (12.04 and 14.82 cm) and reaches 8.11 / 8.26 cm, so the strict
-//! first-vs-last criterion does not hold for it there — not an edge effect but its
-//! convergence. What the edges decide is whether it then stays: the last repeated pass
-//! within 0.1 cm of the best repeated pass. Measured over the same 24 runs per cut:
-//! last − best 0 on A and B, where the last is the best, but 9.41–9.66 mm on C and
-//! 3.48–3.82 mm on D, where the best is the first repeated pass (C 4.11, D 4.89–4.90
-//! cm) and the ILC climbs to 5.94–5.95 / 6.28–6.29 cm at repeats 15–17 and comes back
-//! to 5.05–5.07 / 5.25–5.28 cm at repeat 30 (it oscillates pass to pass by ~0.4 cm):
-//! that test does not hold now and is ignored with the numbers. (On the rock capture from
+//! first repeated pass (11.02–11.03 and 9.83–9.84 cm), so the strict first-vs-last
+//! criterion does not hold for it there — not an edge effect but its convergence. What
+//! the edges decide is whether it then stays: the last repeated pass within 0.1 cm of
+//! the best repeated pass. Re-measured on 1b6fd2f (ILC D gain 3.2, Q-filter 0.25 Hz by
+//! `iterdig tune` on the widened grid; the DLC figures above are the same bits) over
+//! the same 24 runs per cut: on C and D it holds (last − best 0.000–0.043 and
+//! 0.015–0.095 mm; the ILC converges to 0.25 cm: C 0.31–0.33 → 0.247–0.252, D
+//! 0.25–0.27 → 0.249–0.258 cm), but on A and B the last lies 4.26–4.70 and 4.45–4.80
+//! mm above the best: the ILC undershoots at repeat 3 (A 5.451–5.484, B 5.308–5.328 cm)
+//! and comes back up to a flat 5.90–5.94 / 5.76–5.80 cm from repeat 7 on (spread over
+//! repeats 7–30 ≤ 0.45 / 0.43 mm; last A 5.904–5.935, B 5.768–5.800 cm): that test does
+//! not hold and stays ignored with the numbers. (With D = 1.6, a36a572: A 12.04 →
+//! 8.11, B 14.82 → 8.26 cm, the last the best; C 9.41–9.66, D 3.48–3.82 mm above the
+//! best, 4.11 → 5.05–5.07 and 4.89–4.90 → 5.25–5.28 cm with a ~0.4 cm oscillation. On the rock capture from
 //! the near side, f6cb4d3: DLC A 10.07, B 9.69, C 0.22, D 0.22 cm flat (≤ 0.091 mm), ILC A
 //! 9.72 → 6.56, B 9.05 → 6.12 cm, C 0.26 → 0.17, D 0.18 → 0.17 cm, last − best ≤ 0.033 mm;
 //! on the avalanche's projection step: DLC A 10.52, B 9.69 cm flat (≤ 0.063 mm), ILC A 9.93
@@ -108,12 +113,13 @@ fn dlc_repeated_passes_stay_flat_on_every_shipped_cut() {
 }
 
 #[test]
-#[ignore = "numbers: does not hold on the data regenerated 2026-12-22 with the soil force at \
-            every RK4 stage (a36a572): on the clay cuts the ILC's last repeated pass lies \
-            above its best (the first repeated pass) by 9.41–9.66 mm on C (4.11 → 5.05–5.07 \
-            cm, up to 5.95 on the way) and 3.48–3.82 mm on D (4.89–4.90 → 5.25–5.28 cm, up \
-            to 6.29), encoder streams 1–8 × 3/6/12 substeps, against the 1 mm bound; on A and \
-            B the last is the best (8.11, 8.26 cm). On f6cb4d3 it held (≤ 0.033 mm)"]
+#[ignore = "numbers: does not hold on 1b6fd2f (ILC D gain 3.2, Q-filter 0.25 Hz): on the \
+            sandy cuts the ILC's last repeated pass lies above its best (repeat 3) by \
+            4.26–4.70 mm on A (best 5.451–5.484, last 5.904–5.935 cm) and 4.45–4.80 mm on B \
+            (5.308–5.328 → 5.768–5.800 cm; flat within 0.45 mm from repeat 7 on), encoder \
+            streams 1–8 × 3/6/12 substeps, against the 1 mm bound; on C and D it holds \
+            (≤ 0.043, ≤ 0.095 mm; ends at 0.25 cm). On a36a572 (D 1.6) it failed on C, D \
+            (9.41–9.66, 3.48–3.82 mm); on f6cb4d3 it held (≤ 0.033 mm)"]
 fn ilc_repeated_passes_do_not_drift_on_every_shipped_cut() {
     on_every_shipped_cut(
         ControllerKind::Ilc,
