@@ -30,8 +30,8 @@
 //! repeats 7–30 ≤ 0.45 / 0.43 mm; last A 5.904–5.935, B 5.768–5.800 cm): that test does
 //! not hold and stays ignored with the numbers. (With D = 1.6, a36a572: A 12.04 →
 //! 8.11, B 14.82 → 8.26 cm, the last the best; C 9.41–9.66, D 3.48–3.82 mm above the
-//! best, 4.11 → 5.05–5.07 and 4.89–4.90 → 5.25–5.28 cm with a ~0.4 cm oscillation. On the rock capture from
-//! the near side, f6cb4d3: DLC A 10.07, B 9.69, C 0.22, D 0.22 cm flat (≤ 0.091 mm), ILC A
+//! best, 4.11 → 5.05–5.07 and 4.89–4.90 → 5.25–5.28 cm with a ~0.4 cm oscillation.
+//! On the rock capture from the near side, f6cb4d3: DLC A 10.07, B 9.69, C 0.22, D 0.22 cm flat (≤ 0.091 mm), ILC A
 //! 9.72 → 6.56, B 9.05 → 6.12 cm, C 0.26 → 0.17, D 0.18 → 0.17 cm, last − best ≤ 0.033 mm;
 //! on the avalanche's projection step: DLC A 10.52, B 9.69 cm flat (≤ 0.063 mm), ILC A 9.93
 //! → 7.02, B 9.10 → 6.09 cm; before it: DLC A 10.66, B 9.18 cm, ILC A 10.11 → 7.04, B 7.84
