@@ -41,11 +41,9 @@ use iterdig_sim::MachineConfig;
 use iterdig_soil::SoilParams;
 use serde::{Deserialize, Serialize};
 
-/// Default tolerance of the sustained variant, m: 5 mm above the VSO minimum. The
-/// VSO curve is flat near its minimum: a 10 % heavier boom moved the minimum's pass
-/// by up to 7 passes while per-pass RMS moved ≤ 0.5 cm (issue 12), so 5 mm is the
-/// size of a change that does not mean a different error level.
-pub const DEFAULT_SUSTAIN_TOLERANCE_M: f64 = 0.005;
+/// Default tolerance of the sustained variant, m: Table I's
+/// ([`iterdig_io::table1::SUSTAIN_TOLERANCE_M`], 5 mm above the VSO minimum).
+pub const DEFAULT_SUSTAIN_TOLERANCE_M: f64 = iterdig_io::table1::SUSTAIN_TOLERANCE_M;
 
 /// Bounds on the counts of a sweep (bad input beyond them).
 pub const MAX_SITES: u64 = 1_000_000;

@@ -64,8 +64,14 @@ pub fn table1_entry(vso: &VsoMinimum, rms: &[f64]) -> Table1Entry {
             pass: Some(i + 1),
             extra_passes: Some((i + 1) as i64 - vp as i64),
             rms_m: Some(rms[i]),
+            sustained_pass: sustained_pass(rms, vmin + SUSTAIN_TOLERANCE_M),
         },
-        None => Table1Entry::default(),
+        // A learner that never reaches the minimum may still stay within the tolerance
+        // of it: the two definitions are reported independently.
+        None => Table1Entry {
+            sustained_pass: sustained_pass(rms, vmin + SUSTAIN_TOLERANCE_M),
+            ..Table1Entry::default()
+        },
     }
 }
 
@@ -79,6 +85,14 @@ pub struct VsoMinimum {
     pub rms_m: Option<f64>,
 }
 
+/// Tolerance of the sustained variant of Table I's entry ([`sustained_pass`]): a
+/// learner counts from the first pass after which its RMS stays within this of the VSO
+/// minimum, m (5 mm; the sweep's default, `iterdig sweep --sustain-tolerance`). The
+/// VSO curve is flat near its minimum: a 10 % heavier boom moved the minimum's pass by
+/// up to 7 passes while per-pass RMS moved ≤ 0.5 cm (issue 12), so 5 mm is the size of
+/// a change that does not mean a different error level.
+pub const SUSTAIN_TOLERANCE_M: f64 = 0.005;
+
 /// A learning controller's entry in Table I; `pass == None` means "never reached".
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Table1Entry {
@@ -88,6 +102,12 @@ pub struct Table1Entry {
     pub extra_passes: Option<i64>,
     /// RMS at that pass, m.
     pub rms_m: Option<f64>,
+    /// Not the paper's: the first pass from which the RMS stays ≤ the VSO minimum +
+    /// [`SUSTAIN_TOLERANCE_M`] to the last pass ([`sustained_pass`]), so that a learner
+    /// that dips below the minimum once and jumps back does not count until it stays
+    /// down. `None`: never (or, in [`paper_table1`], not given by the paper).
+    #[serde(default)]
+    pub sustained_pass: Option<usize>,
 }
 
 /// Table I's row from per-pass RMS tip errors (m, index 0 = pass 1): the VSO minimum
@@ -133,7 +153,8 @@ pub fn sustained_pass(rms: &[f64], threshold: f64) -> Option<usize> {
 }
 
 impl Table1 {
-    /// Table I in the paper's layout, RMS in cm (what `iterdig table1` prints).
+    /// Table I in the paper's layout, RMS in cm (what `iterdig table1` prints), with one
+    /// column added at the right: the sustained pass ([`Table1Entry::sustained_pass`]).
     pub fn text(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(
@@ -142,8 +163,8 @@ impl Table1 {
         );
         let _ = writeln!(
             s,
-            "{:<16} {:>4} {:>10} {:>14} {:>9}",
-            "", "cut", "iteration", "extra passes", "RMS(cm)"
+            "{:<16} {:>4} {:>10} {:>14} {:>9} {:>10}",
+            "", "cut", "iteration", "extra passes", "RMS(cm)", "sustained"
         );
         for r in &self.cuts {
             match (r.vso.pass, r.vso.rms_m) {
@@ -170,23 +191,27 @@ impl Table1 {
                 .into_iter()
                 .chain(r.others.iter().map(|o| (o.controller.as_str(), &o.entry)));
             for (name, l) in named {
+                let sustained = l
+                    .sustained_pass
+                    .map_or_else(|| "never".to_string(), |p| p.to_string());
                 match (l.pass, l.extra_passes, l.rms_m) {
                     (Some(p), Some(x), Some(v)) => {
                         let _ = writeln!(
                             s,
-                            "{:<16} {:>4} {:>10} {:>14} {:>9.1}",
+                            "{:<16} {:>4} {:>10} {:>14} {:>9.1} {:>10}",
                             name,
                             "",
                             p,
                             x,
-                            v * 100.0
+                            v * 100.0,
+                            sustained
                         );
                     }
                     _ => {
                         let _ = writeln!(
                             s,
-                            "{:<16} {:>4} {:>10} {:>14} {:>9}",
-                            name, "", "never", "-", "-"
+                            "{:<16} {:>4} {:>10} {:>14} {:>9} {:>10}",
+                            name, "", "never", "-", "-", sustained
                         );
                     }
                 }
@@ -202,6 +227,7 @@ pub fn paper_table1() -> Table1 {
         pass: Some(pass),
         extra_passes: Some(extra),
         rms_m: Some(cm / 100.0),
+        sustained_pass: None,
     };
     let row = |cut: &str, vp: usize, vcm: f64, dlc, ilc| Table1Row {
         cut: cut.into(),
@@ -239,6 +265,28 @@ mod tests {
         assert_eq!(r.dlc.extra_passes, Some(1));
         assert_eq!(r.dlc.rms_m, Some(0.02));
         assert_eq!(r.ilc, Table1Entry::default());
+        // The sustained pass (threshold 0.025 + 0.005 = 0.030): DLC within it from pass
+        // 4, a pass before it reaches the minimum; ILC never within it.
+        assert_eq!(r.dlc.sustained_pass, Some(4));
+        // A learner that dips to the minimum on pass 2 and back above the threshold on 3
+        // counts from 4; one that never reaches the minimum may still stay near it.
+        let dips = [0.2, 0.02, 0.06, 0.028, 0.027];
+        let near = [0.2, 0.1, 0.029, 0.028, 0.027];
+        let r = table1_row("A", &vso, &dips, &near);
+        assert_eq!(
+            (r.dlc.pass, r.dlc.extra_passes, r.dlc.sustained_pass),
+            (Some(2), Some(-2), Some(4))
+        );
+        assert_eq!((r.ilc.pass, r.ilc.sustained_pass), (None, Some(3)));
+        let text = Table1 { cuts: vec![r] }.text();
+        let lines: Vec<&str> = text.lines().collect();
+        assert!(lines[1].ends_with("RMS(cm)  sustained"), "{text}");
+        let (dlc, ilc) = (lines[3], lines[4]);
+        assert!(
+            dlc.starts_with("DLC") && dlc.ends_with(" 2.0          4"),
+            "{text}"
+        );
+        assert!(ilc.starts_with("ILC") && ilc.contains("never") && ilc.ends_with(" 3"));
         // Equal to the minimum counts; a NaN pass is skipped.
         let r = table1_row("B", &[f64::NAN, 0.05], &[f64::NAN, 0.05], &[]);
         assert_eq!(
@@ -269,7 +317,7 @@ mod tests {
         let v = serde_json::to_string(&t).unwrap();
         assert_eq!(
             v,
-            r#"{"cuts":[{"cut":"A","vso":{"pass":1,"rms_m":0.02},"dlc":{"pass":1,"extra_passes":0,"rms_m":0.01},"ilc":{"pass":null,"extra_passes":null,"rms_m":null}}]}"#
+            r#"{"cuts":[{"cut":"A","vso":{"pass":1,"rms_m":0.02},"dlc":{"pass":1,"extra_passes":0,"rms_m":0.01,"sustained_pass":1},"ilc":{"pass":null,"extra_passes":null,"rms_m":null,"sustained_pass":null}}]}"#
         );
     }
 }
