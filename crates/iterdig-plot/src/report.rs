@@ -292,13 +292,14 @@ fn table1_html(h: &mut String, rows: &[Table1Row]) {
         "<section id=\"table1\">\n<h2>Table I</h2>\n\
 <table class=\"t1\" id=\"table1-table\">\n\
 <caption>ILC and DLC iterations required to achieve an RMS error less than or equal to the minimum VSO error. \
-<i>paper</i> columns: values of Table I of the paper.</caption>\n\
+<i>paper</i> columns: values of Table I of the paper. <i>sustained</i> (not the paper's): the first pass \
+from which the learner stays within 5 mm of the VSO minimum.</caption>\n\
 <thead><tr><th rowspan=\"2\">cut</th><th rowspan=\"2\">controller</th><th colspan=\"2\">iteration (pass)</th>\
-<th colspan=\"2\">extra passes</th><th colspan=\"2\">RMS (cm)</th></tr>\n\
+<th colspan=\"2\">extra passes</th><th colspan=\"2\">RMS (cm)</th><th rowspan=\"2\">sustained<br>(this run)</th></tr>\n\
 <tr><th>this run</th><th>paper</th><th>this run</th><th>paper</th><th>this run</th><th>paper</th></tr></thead>\n<tbody>\n",
     );
     if rows.is_empty() {
-        h.push_str("<tr><td colspan=\"8\">no data in this run</td></tr>\n");
+        h.push_str("<tr><td colspan=\"9\">no data in this run</td></tr>\n");
     }
     for row in rows {
         let p = paper
@@ -313,7 +314,8 @@ fn table1_html(h: &mut String, rows: &[Table1Row]) {
         let _ = writeln!(
             h,
             "<tr class=\"cut-start\"><td rowspan=\"{rows}\">{cut}</td><td>VSO min. error</td><td class=\"run{vcls}\">{vp}</td><td class=\"paper\">{}</td>\
-<td class=\"run\">&mdash;</td><td class=\"paper\">&mdash;</td><td class=\"run\">{}</td><td class=\"paper\">{}</td></tr>",
+<td class=\"run\">&mdash;</td><td class=\"paper\">&mdash;</td><td class=\"run\">{}</td><td class=\"paper\">{}</td>\
+<td class=\"run\">&mdash;</td></tr>",
             p.and_then(|p| p.vso.pass).map_or("&mdash;".into(), |k| k.to_string()),
             cm(row.vso.rms_m, 2),
             cm(p.and_then(|p| p.vso.rms_m), 1),
@@ -332,10 +334,12 @@ fn table1_html(h: &mut String, rows: &[Table1Row]) {
         .chain(others)
         {
             let (ep, ecls) = pass(e.pass, "never");
+            let (sp, scls) = pass(e.sustained_pass, "never");
             let _ = writeln!(
                 h,
                 "<tr><td>{name}</td><td class=\"run{ecls}\">{ep}</td><td class=\"paper\">{}</td>\
-<td class=\"run\">{}</td><td class=\"paper\">{}</td><td class=\"run\">{}</td><td class=\"paper\">{}</td></tr>",
+<td class=\"run\">{}</td><td class=\"paper\">{}</td><td class=\"run\">{}</td><td class=\"paper\">{}</td>\
+<td class=\"run{scls}\">{sp}</td></tr>",
                 pe.and_then(|e| e.pass).map_or("&mdash;".into(), |k| k.to_string()),
                 extra(e.extra_passes),
                 extra(pe.and_then(|e| e.extra_passes)),

@@ -37,6 +37,18 @@ fn report_contents() {
         assert!(h.contains(v), "paper value {v}");
     }
     assert_eq!(h.matches("class=\"cut-start\"").count(), data.table1.len());
+    // The sustained column, this run's only: a dash on the VSO's row, the pass (or
+    // "never") ending each learner's row.
+    assert!(h.contains("<th rowspan=\"2\">sustained<br>(this run)</th>"));
+    for row in &data.table1 {
+        for e in [&row.dlc, &row.ilc] {
+            let cell = match e.sustained_pass {
+                Some(p) => format!("<td class=\"run\">{p}</td></tr>"),
+                None => "<td class=\"run never\">never</td></tr>".to_string(),
+            };
+            assert!(h.contains(&cell), "{}: {cell}", row.cut);
+        }
+    }
     // Every figure with its caption, inline SVG.
     assert_eq!(
         h.matches("<figure class=\"fig\"").count(),

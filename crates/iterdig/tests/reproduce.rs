@@ -166,7 +166,8 @@ fn reproduce_writes_the_report_and_is_deterministic() {
     }
 
     // report.html: Table I with the paper's values (from the paper, in this file) and
-    // this run's values (from table1.json), in the table's order VSO, DLC, ILC per cut.
+    // this run's values (from table1.json, the sustained pass included), in the table's
+    // order VSO, DLC, ILC per cut.
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("Table I"), "no Table I heading");
     assert!(html.contains("<table"), "no table markup");
@@ -185,6 +186,8 @@ fn reproduce_writes_the_report_and_is_deterministic() {
             c["vso"]["pass"].as_u64().unwrap().to_string(),
             "&mdash;".into(),
             format!("{:.2}", c["vso"]["rms_m"].as_f64().unwrap() * 100.0),
+            // The sustained column (this run's only) has nothing for the VSO.
+            "&mdash;".into(),
         ]);
         for k in ["dlc", "ilc"] {
             match c[k]["pass"].as_u64() {
@@ -195,6 +198,11 @@ fn reproduce_writes_the_report_and_is_deterministic() {
                 ]),
                 None => want_run.extend(["never".into(), "&mdash;".into(), "&mdash;".into()]),
             }
+            want_run.push(
+                c[k]["sustained_pass"]
+                    .as_u64()
+                    .map_or("never".into(), |p| p.to_string()),
+            );
         }
     }
     assert_eq!(
