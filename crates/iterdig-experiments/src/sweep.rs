@@ -6,9 +6,9 @@
 //! replays them (M recorded passes + R repeated ones, §IV-B). Per site, soil,
 //! mismatch point and controller one [`SweepRow`] records the per-pass RMS tip error,
 //! the VSO minimum and its pass, the passes needed by Table I's definition
-//! ([`iterdig_io::table1_row`], the one computation), the sustained variant
-//! ([`iterdig_io::sustained_pass`]: first pass from which the error stays at or below
-//! the VSO minimum plus [`SweepSettings::sustain_tolerance_m`]), the final RMS and the
+//! and its sustained variant (first pass from which the error stays at or below the
+//! VSO minimum plus [`SweepSettings::sustain_tolerance_m`]), both from Table I's one
+//! computation ([`iterdig_io::table1_entry_with`]), the final RMS and the
 //! fraction of samples with a valve command at the clamp.
 //!
 //! **Model mismatch.** A mismatch point is a set of factors on numeric keys of the
@@ -35,7 +35,7 @@ use crate::replay::replay;
 use crate::setup::{load_soil, Context, ControllerSettings};
 use crate::vso_model::VsoModel;
 use iterdig_control::ControllerKind;
-use iterdig_io::{sustained_pass, table1_row};
+use iterdig_io::{table1_entry_with, vso_minimum};
 use iterdig_model::rng::derive_seed;
 use iterdig_sim::MachineConfig;
 use iterdig_soil::SoilParams;
@@ -496,12 +496,10 @@ pub fn run_site(plan: &SweepPlan, site: u64) -> Result<Vec<SweepRow>> {
                 } else {
                     replay(ctx, kind, &data, s.repeat).map_err(at)?
                 };
-                // Table I's one computation: the controller in the learner's column.
-                let t1 = table1_row("", &vso.rms_m, &run.rms_m, &run.rms_m);
-                let sustained = t1
-                    .vso
-                    .rms_m
-                    .and_then(|v| sustained_pass(&run.rms_m, v + s.sustain_tolerance_m));
+                // Table I's one computation, the sustained pass at the sweep's tolerance.
+                let vso_min = vso_minimum(&vso.rms_m);
+                let entry = table1_entry_with(&vso_min, &run.rms_m, s.sustain_tolerance_m);
+                let sustained = entry.sustained_pass;
                 let (clamped, samples) = run
                     .clamped
                     .iter()
@@ -512,18 +510,18 @@ pub fn run_site(plan: &SweepPlan, site: u64) -> Result<Vec<SweepRow>> {
                     soil: soil.name.clone(),
                     mismatch: label.clone(),
                     controller: kind.name().to_string(),
-                    passes_needed: t1.dlc.pass,
-                    extra_passes: t1.dlc.extra_passes,
+                    passes_needed: entry.pass,
+                    extra_passes: entry.extra_passes,
                     final_rms_m: *run.rms_m.last().unwrap_or(&f64::NAN),
-                    vso_min_rms_m: t1.vso.rms_m,
-                    vso_min_pass: t1.vso.pass,
+                    vso_min_rms_m: vso_min.rms_m,
+                    vso_min_pass: vso_min.pass,
                     clamped_fraction: if samples == 0 {
                         0.0
                     } else {
                         clamped as f64 / samples as f64
                     },
                     sustained_passes_needed: sustained,
-                    sustained_extra_passes: match (sustained, t1.vso.pass) {
+                    sustained_extra_passes: match (sustained, vso_min.pass) {
                         (Some(p), Some(v)) => Some(p as i64 - v as i64),
                         _ => None,
                     },

@@ -51,6 +51,6 @@ pub use table::{
     MAX_INPUT_BYTES, SAMPLE_RATE_KEY, SAMPLE_RATE_RANGE_HZ, TIME_TOLERANCE_S,
 };
 pub use table1::{
-    paper_table1, sustained_pass, table1_entry, table1_row, Table1, Table1Entry, Table1Other,
-    Table1Row, VsoMinimum,
+    paper_table1, sustained_pass, table1_entry, table1_entry_with, table1_row, vso_minimum, Table1,
+    Table1Entry, Table1Other, Table1Row, VsoMinimum,
 };

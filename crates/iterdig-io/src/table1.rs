@@ -54,22 +54,30 @@ impl Table1Row {
 
 /// A learner's entry of Table I: the first pass whose RMS (m, index 0 = pass 1) is
 /// finite and ≤ the VSO minimum, with its RMS and the passes it needs beyond the
-/// VSO's; "never" (all `None`) without a VSO minimum or when no pass gets there.
+/// VSO's; "never" (all `None`) without a VSO minimum or when no pass gets there. Its
+/// sustained pass is taken at [`SUSTAIN_TOLERANCE_M`] ([`table1_entry_with`]).
 pub fn table1_entry(vso: &VsoMinimum, rms: &[f64]) -> Table1Entry {
+    table1_entry_with(vso, rms, SUSTAIN_TOLERANCE_M)
+}
+
+/// [`table1_entry`] with the sustained pass taken within `tolerance` (m) of the VSO
+/// minimum (a sweep's `--sustain-tolerance`).
+pub fn table1_entry_with(vso: &VsoMinimum, rms: &[f64], tolerance: f64) -> Table1Entry {
     let (Some(vp), Some(vmin)) = (vso.pass, vso.rms_m) else {
         return Table1Entry::default();
     };
+    // A learner that never reaches the minimum may still stay within the tolerance of
+    // it: the two definitions are reported independently.
+    let sustained = sustained_pass(rms, vmin + tolerance);
     match rms.iter().position(|&r| r.is_finite() && r <= vmin) {
         Some(i) => Table1Entry {
             pass: Some(i + 1),
             extra_passes: Some((i + 1) as i64 - vp as i64),
             rms_m: Some(rms[i]),
-            sustained_pass: sustained_pass(rms, vmin + SUSTAIN_TOLERANCE_M),
+            sustained_pass: sustained,
         },
-        // A learner that never reaches the minimum may still stay within the tolerance
-        // of it: the two definitions are reported independently.
         None => Table1Entry {
-            sustained_pass: sustained_pass(rms, vmin + SUSTAIN_TOLERANCE_M),
+            sustained_pass: sustained,
             ..Table1Entry::default()
         },
     }
@@ -115,6 +123,19 @@ pub struct Table1Entry {
 /// that minimum (exact comparison, as the paper states it). Non-finite values (a
 /// diverged pass) are never a minimum and never reach it.
 pub fn table1_row(cut: &str, vso: &[f64], dlc: &[f64], ilc: &[f64]) -> Table1Row {
+    let vso = vso_minimum(vso);
+    Table1Row {
+        cut: cut.into(),
+        dlc: table1_entry(&vso, dlc),
+        ilc: table1_entry(&vso, ilc),
+        vso,
+        others: Vec::new(),
+    }
+}
+
+/// The VSO column of Table I from its per-pass RMS (m): the minimum over the finite
+/// passes and the first pass attaining it.
+pub fn vso_minimum(vso: &[f64]) -> VsoMinimum {
     let mut best: Option<(usize, f64)> = None;
     for (i, &v) in vso.iter().enumerate().filter(|(_, v)| v.is_finite()) {
         match best {
@@ -122,16 +143,9 @@ pub fn table1_row(cut: &str, vso: &[f64], dlc: &[f64], ilc: &[f64]) -> Table1Row
             _ => best = Some((i + 1, v)),
         }
     }
-    let vso = VsoMinimum {
+    VsoMinimum {
         pass: best.map(|b| b.0),
         rms_m: best.map(|b| b.1),
-    };
-    Table1Row {
-        cut: cut.into(),
-        dlc: table1_entry(&vso, dlc),
-        ilc: table1_entry(&vso, ilc),
-        vso,
-        others: Vec::new(),
     }
 }
 
