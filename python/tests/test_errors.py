@@ -98,3 +98,17 @@ def test_a_diverging_machine_is_a_simulation_error_with_the_clis_message(tmp_pat
         s.run_pass(0, s.u0)
     with pytest.raises(iterdig.SimulationError, match="diverged"):
         s.run_passes([(0, s.u0), (1, np.zeros_like(s.u0))])
+
+
+def test_counts_beyond_the_limits_are_value_errors_with_the_clis_range():
+    # The bound is the library's (iterdig_experiments::limits::MAX_REPEAT), which the
+    # CLI's flag parses against: both refuse 1001 and name the range 0..=1000.
+    assert "1001 is not in 0..=1000" in cli(
+        "replay", "--data", CUT_A, "--controllers", "ct", "--repeat", "1001"
+    ).stderr
+    with pytest.raises(ValueError, match=r"^repeat = 1001 is not in 0\.\.=1000$"):
+        iterdig.replay(CUT_A, controllers=["ct"], repeat=1001)
+    with pytest.raises(ValueError, match=r"^repeat = 1001 is not in 0\.\.=1000$"):
+        iterdig.table1(DATA, repeat=1001)
+    with pytest.raises(ValueError, match=r"^repeat = 1001 is not in 0\.\.=1000$"):
+        iterdig.ReplaySession(iterdig.Dataset.read(CUT_A), repeat=1001)

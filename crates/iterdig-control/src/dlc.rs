@@ -22,13 +22,6 @@ use iterdig_model::{InverseModel, Joint3, JointTrajectory};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
-fn default_diff_half_width() -> usize {
-    DiffSettings::default().half_width
-}
-fn default_diff_order() -> usize {
-    DiffSettings::default().order
-}
-
 /// Settings of the DLC, the `[dlc]` table:
 ///
 /// ```toml
@@ -37,23 +30,22 @@ fn default_diff_order() -> usize {
 /// diff_order = 3           # degree of the local Savitzky–Golay polynomial
 /// smooth_half_width = 0    # samples; centred moving average of the learned command, 0 = off
 /// ```
+///
+/// A key left out takes its value from [`DlcSettings::default`].
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
 pub struct DlcSettings {
     /// Half width (samples) of the Savitzky–Golay window used to smooth and
     /// differentiate the measured angles before F·y (window 2h+1 samples, so its
     /// duration scales with the sample period: 0.21 s at 100 Hz, 0.105 s at 200 Hz).
     /// Default 10, `iterdig_model::signal::DiffSettings::default()`.
-    #[cfg_attr(feature = "serde", serde(default = "default_diff_half_width"))]
     pub diff_half_width: usize,
     /// Degree of the local polynomial (≤ 2·diff_half_width, ≤ 10). Default 3.
     /// `diff_half_width = 1, diff_order = 2` is plain central differences.
-    #[cfg_attr(feature = "serde", serde(default = "default_diff_order"))]
     pub diff_order: usize,
     /// Half width (samples) of an optional centred moving average (zero-phase) of the
     /// learned command u_{k+1}; 0 disables it (default).
-    #[cfg_attr(feature = "serde", serde(default))]
     pub smooth_half_width: usize,
     /// Cutoff (Hz) of an optional zero-phase Q-filter (forward–backward 2nd-order
     /// Butterworth, amplitude 1/2 at the cutoff) applied to the learned command each
@@ -62,15 +54,15 @@ pub struct DlcSettings {
     /// 1 − T(F + C) of (9) is far from 0 and an unfiltered update amplifies that band
     /// pass after pass (the paper's remark on low-pass filtering the learned signal,
     /// \[13\]; docs/control.md). `None` = off (the law as printed).
-    #[cfg_attr(feature = "serde", serde(default))]
     pub q_filter_hz: Option<f64>,
 }
 
 impl Default for DlcSettings {
     fn default() -> Self {
+        let diff = DiffSettings::default();
         Self {
-            diff_half_width: default_diff_half_width(),
-            diff_order: default_diff_order(),
+            diff_half_width: diff.half_width,
+            diff_order: diff.order,
             smooth_half_width: 0,
             q_filter_hz: None,
         }

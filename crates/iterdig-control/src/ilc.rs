@@ -19,16 +19,6 @@ use iterdig_model::{Joint3, JointTrajectory};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
-fn default_p() -> [f64; 3] {
-    [0.5, 0.5, 0.5]
-}
-fn default_d() -> [f64; 3] {
-    [0.1, 0.1, 0.1]
-}
-fn default_half_width() -> usize {
-    5
-}
-
 /// Settings of the PD learning function, the `[ilc]` table:
 ///
 /// ```toml
@@ -39,47 +29,40 @@ fn default_half_width() -> usize {
 /// lead = 0                   # samples the update is shifted ahead (non-causal lead)
 /// q_filter_hz = 2.0          # optional; zero-phase Q-filter cutoff, absent = off
 /// ```
+///
+/// A key left out takes its value from [`IlcSettings::default`].
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
 pub struct IlcSettings {
     /// Proportional learning gain per joint, cmd/rad.
     #[cfg_attr(
         feature = "serde",
-        serde(
-            default = "default_p",
-            deserialize_with = "iterdig_model::params::exact_array"
-        )
+        serde(deserialize_with = "iterdig_model::params::exact_array")
     )]
     pub p: [f64; 3],
     /// Derivative learning gain per joint, cmd·s/rad.
     #[cfg_attr(
         feature = "serde",
-        serde(
-            default = "default_d",
-            deserialize_with = "iterdig_model::params::exact_array"
-        )
+        serde(deserialize_with = "iterdig_model::params::exact_array")
     )]
     pub d: [f64; 3],
     /// Half width (samples) of the centred moving average smoothing q̃̇.
-    #[cfg_attr(feature = "serde", serde(default = "default_half_width"))]
     pub velocity_half_width: usize,
     /// Shift of the update, samples: Δu(i) uses the error at i + lead (held at the end).
-    #[cfg_attr(feature = "serde", serde(default))]
     pub lead: usize,
     /// Cutoff (Hz) of the optional zero-phase Q-filter (forward–backward 2nd-order
     /// Butterworth, amplitude gain 1/2 at the cutoff); `None` = no filter. Must be below
     /// the Nyquist frequency 1/(2·dt).
-    #[cfg_attr(feature = "serde", serde(default))]
     pub q_filter_hz: Option<f64>,
 }
 
 impl Default for IlcSettings {
     fn default() -> Self {
         Self {
-            p: default_p(),
-            d: default_d(),
-            velocity_half_width: default_half_width(),
+            p: [0.5; 3],
+            d: [0.1; 3],
+            velocity_half_width: 5,
             lead: 0,
             q_filter_hz: None,
         }

@@ -4,6 +4,7 @@
 use crate::error::{ExperimentError, Result};
 use crate::extraction::{extract_dataset, ServoDisturbances};
 use crate::law::Law;
+use crate::limits::{check_count, MAX_PASSES};
 use crate::metrics::rms_tip_error;
 use crate::replay::check_dataset;
 use crate::setup::Context;
@@ -80,6 +81,7 @@ pub fn run_passes(
     seed: u64,
     passes: usize,
 ) -> Result<FieldRun> {
+    check_count("passes", passes, 1, MAX_PASSES)?;
     if let Some(data) = injected {
         check_dataset(ctx, data)?;
     }

@@ -18,7 +18,8 @@
 //! * [`sweep`]: Table I over many sites, soils and model mismatch, sharded, with
 //!   [`stats`] (bootstrap, Wilcoxon signed-rank);
 //! * [`speed`]: the speed bench of the plant simulation (`iterdig bench`; not the
-//!   paper's replay benchmark).
+//!   paper's replay benchmark);
+//! * [`limits`]: the bounds of every count above, checked here for every front end.
 //!
 //! Every multi-pass run (replay, field, free air, live, trench, tune) goes through the
 //! one pass loop of the simulator, `iterdig_sim::Simulator::run_passes`; each module
@@ -43,6 +44,7 @@ pub mod extraction;
 pub mod field;
 pub mod free_air;
 pub mod law;
+pub mod limits;
 pub mod live;
 pub mod metrics;
 mod par;

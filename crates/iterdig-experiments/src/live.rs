@@ -1,9 +1,10 @@
 //! Live-soil trials (paper Fig. 9): controllers dig several cuts at seeded sites of
 //! the same soil, each site fresh.
 
-use crate::error::{ExperimentError, Result};
+use crate::error::Result;
 use crate::field::{run_field, run_record};
 use crate::law::Law;
+use crate::limits::{check_count, MAX_CUTS, MAX_PASSES};
 use crate::progress::Progress;
 use crate::record::{Records, RunRecord};
 use crate::setup::Context;
@@ -91,11 +92,8 @@ pub fn live_trials_with<L: Law>(
     progress: &dyn Progress,
 ) -> Result<LiveTrials> {
     let LiveSpec { cuts, passes, seed } = *spec;
-    if cuts == 0 || passes == 0 {
-        return Err(ExperimentError::input(
-            "--cuts and --passes must be at least 1",
-        ));
-    }
+    check_count("cuts", cuts, 1, MAX_CUTS)?;
+    check_count("passes", passes, 1, MAX_PASSES)?;
     let jobs: Vec<(usize, usize)> = (0..laws.len())
         .flat_map(|k| (0..cuts).map(move |c| (k, c)))
         .collect();

@@ -8,6 +8,7 @@
 use crate::error::{ExperimentError, Result};
 use crate::extraction::{servo_disturbance, ServoDisturbances};
 use crate::law::Law;
+use crate::limits::{check_count, MAX_REPEAT};
 use crate::metrics::{rms_path_distance, rms_tip_error};
 use crate::progress::Progress;
 use crate::record::{Records, RunRecord};
@@ -244,6 +245,7 @@ fn replay_kept(
     repeat: usize,
     records: Records,
 ) -> Result<ReplayRun> {
+    check_count("repeat", repeat, 0, MAX_REPEAT)?;
     check_dataset(ctx, data)?;
     let mut plan = ReplayPlan {
         ctx,

@@ -94,8 +94,11 @@ pub fn sweep_bench_plan(plant_toml: (&str, &str)) -> Result<crate::sweep::SweepP
 }
 
 /// Runs the speed bench; `repeats` sets the number of timed repetitions (of the sweep
-/// site: [`SWEEP_SITES_TIMED`]); `plant_toml` is the text and name of `cfg`'s file.
+/// site: [`SWEEP_SITES_TIMED`]; fewer than 3 run as 3, more than
+/// [`crate::limits::MAX_BENCH_REPEATS`] are an input error); `plant_toml` is the text
+/// and name of `cfg`'s file.
 pub fn run(cfg: &MachineConfig, plant_toml: (&str, &str), repeats: usize) -> Result<BenchReport> {
+    crate::limits::check_count("repeats", repeats, 0, crate::limits::MAX_BENCH_REPEATS)?;
     let m = cfg.machine();
     let reference: CutReference =
         cut_reference(&m.arm, &cfg.path).map_err(ExperimentError::input)?;

@@ -30,6 +30,10 @@
 use crate::error::{ExperimentError, Result};
 use crate::extraction::extract_dataset;
 use crate::field::{field_log, run_field};
+use crate::limits::{
+    MAX_SWEEP_GRID, MAX_SWEEP_PASSES, MAX_SWEEP_REPEAT, MAX_SWEEP_SHARDS, MAX_SWEEP_SITES,
+    MAX_SWEEP_SOILS,
+};
 use crate::progress::Progress;
 use crate::replay::replay;
 use crate::setup::{load_soil, Context, ControllerSettings};
@@ -44,19 +48,6 @@ use serde::{Deserialize, Serialize};
 /// Default tolerance of the sustained variant, m: Table I's
 /// ([`iterdig_io::table1::SUSTAIN_TOLERANCE_M`], 5 mm above the VSO minimum).
 pub const DEFAULT_SUSTAIN_TOLERANCE_M: f64 = iterdig_io::table1::SUSTAIN_TOLERANCE_M;
-
-/// Bounds on the counts of a sweep (bad input beyond them).
-pub const MAX_SITES: u64 = 1_000_000;
-/// Most field passes M per site.
-pub const MAX_PASSES: usize = 100;
-/// Most repeated passes R.
-pub const MAX_REPEAT: usize = 100;
-/// Most soils.
-pub const MAX_SOILS: usize = 16;
-/// Most points of the mismatch grid.
-pub const MAX_GRID: usize = 256;
-/// Most shards.
-pub const MAX_SHARDS: u64 = 100_000;
 
 /// One axis of the mismatch grid: a machine key and the factors on its true value.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -115,13 +106,13 @@ impl Shard {
     pub fn parse(s: &str) -> Result<Self> {
         let bad = || {
             ExperimentError::Input(format!(
-                "--shard {s:?}: expected i/n with 1 ≤ i ≤ n ≤ {MAX_SHARDS}"
+                "--shard {s:?}: expected i/n with 1 ≤ i ≤ n ≤ {MAX_SWEEP_SHARDS}"
             ))
         };
         let (i, n) = s.split_once('/').ok_or_else(bad)?;
         let index: u64 = i.trim().parse().map_err(|_| bad())?;
         let count: u64 = n.trim().parse().map_err(|_| bad())?;
-        if index == 0 || index > count || count > MAX_SHARDS {
+        if index == 0 || index > count || count > MAX_SWEEP_SHARDS {
             return Err(bad());
         }
         Ok(Shard { index, count })
@@ -166,27 +157,27 @@ impl SweepSettings {
     /// Checks every count; messages name the flag.
     pub fn validate(&self) -> Result<()> {
         let bad = |m: String| Err(ExperimentError::Input(m));
-        if !(1..=MAX_SITES).contains(&self.sites) {
+        if !(1..=MAX_SWEEP_SITES).contains(&self.sites) {
             return bad(format!(
-                "--sites {}: expected 1 ..= {MAX_SITES}",
+                "--sites {}: expected 1 ..= {MAX_SWEEP_SITES}",
                 self.sites
             ));
         }
-        if !(1..=MAX_PASSES).contains(&self.passes) {
+        if !(1..=MAX_SWEEP_PASSES).contains(&(self.passes as u64)) {
             return bad(format!(
-                "--passes {}: expected 1 ..= {MAX_PASSES}",
+                "--passes {}: expected 1 ..= {MAX_SWEEP_PASSES}",
                 self.passes
             ));
         }
-        if self.repeat > MAX_REPEAT {
+        if self.repeat as u64 > MAX_SWEEP_REPEAT {
             return bad(format!(
-                "--repeat {}: expected 0 ..= {MAX_REPEAT}",
+                "--repeat {}: expected 0 ..= {MAX_SWEEP_REPEAT}",
                 self.repeat
             ));
         }
-        if self.soils.is_empty() || self.soils.len() > MAX_SOILS {
+        if self.soils.is_empty() || self.soils.len() as u64 > MAX_SWEEP_SOILS {
             return bad(format!(
-                "--soil: {} soils given, expected 1 ..= {MAX_SOILS}",
+                "--soil: {} soils given, expected 1 ..= {MAX_SWEEP_SOILS}",
                 self.soils.len()
             ));
         }
@@ -194,9 +185,9 @@ impl SweepSettings {
             return bad("--controllers: no controller given".into());
         }
         let grid: usize = self.mismatch.iter().map(|a| a.factors.len()).product();
-        if grid > MAX_GRID {
+        if grid as u64 > MAX_SWEEP_GRID {
             return bad(format!(
-                "--mismatch: the grid has {grid} points, expected at most {MAX_GRID}"
+                "--mismatch: the grid has {grid} points, expected at most {MAX_SWEEP_GRID}"
             ));
         }
         if !(self.sustain_tolerance_m.is_finite() && self.sustain_tolerance_m >= 0.0) {

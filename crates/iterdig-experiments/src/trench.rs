@@ -3,6 +3,7 @@
 
 use crate::error::{ExperimentError, Result};
 use crate::law::Law;
+use crate::limits::{check_count, MAX_TRENCH_PASSES};
 use crate::metrics::rms_tip_error;
 use crate::record::{profile_xz, Records, RunRecord};
 use crate::setup::Context;
@@ -102,6 +103,7 @@ pub fn trench_with(
     seed: u64,
     records: Records,
 ) -> Result<TrenchResult> {
+    check_count("max_passes", spec.max_passes, 1, MAX_TRENCH_PASSES)?;
     let ctx = trench_context(base_ctx, spec)?;
     let p = &ctx.cfg.path;
     let ground = p.ground_z;

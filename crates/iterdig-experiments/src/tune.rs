@@ -14,6 +14,7 @@
 //! controller, …), parsed with unknown keys refused and every value checked.
 
 use crate::error::{ExperimentError, Result, SimulationFailure};
+use crate::limits::{check_count, MAX_TUNE_REPEAT};
 use crate::replay::replay;
 use crate::setup::{Context, ControllerSettings};
 use iterdig_control::{ControllerKind, DlcSettings, IlcSettings, VsoJointSettings, VsoSettings};
@@ -112,6 +113,14 @@ impl Coordinate {
             key,
             value: Some(value),
             values: values.iter().map(|&x| Some(x)).collect(),
+        }
+    }
+    /// A Q-filter cutoff key, whose values include "none" (`None`).
+    fn cutoff(key: &'static str, value: Option<f64>, values: &[Option<f64>]) -> Self {
+        Coordinate {
+            key,
+            value,
+            values: values.to_vec(),
         }
     }
 }
@@ -461,6 +470,7 @@ pub fn tune_grid(
     grid: &TuneGrid,
 ) -> Result<TuneReport> {
     // The same dataset rules as `replay`, before any work.
+    check_count("repeat", repeat, 0, MAX_TUNE_REPEAT)?;
     crate::replay::check_dataset(ctx, cut_a)?;
     let d = identify_valve_gain(ctx, crate::vso_model::VALVE_GAIN_STEP)?;
     let mut trials: Vec<(ControllerKind, String, Vec<Coordinate>, Context)> = Vec::new();
@@ -498,11 +508,7 @@ pub fn tune_grid(
                     let at = vec![
                         Coordinate::of("ilc.p", p, &g.p),
                         Coordinate::of("ilc.d", dd, &g.d),
-                        Coordinate {
-                            key: "ilc.q_filter_hz",
-                            value: q,
-                            values: g.q_filter_hz.clone(),
-                        },
+                        Coordinate::cutoff("ilc.q_filter_hz", q, &g.q_filter_hz),
                     ];
                     let valid = ilc.validate(dt);
                     trials.push(point(ControllerKind::Ilc, label, at, valid, &|s| {
@@ -524,11 +530,7 @@ pub fn tune_grid(
                 let widths: Vec<f64> = g.diff_half_width.iter().map(|&w| w as f64).collect();
                 let at = vec![
                     Coordinate::of("dlc.diff_half_width", hw as f64, &widths),
-                    Coordinate {
-                        key: "dlc.q_filter_hz",
-                        value: q,
-                        values: g.q_filter_hz.clone(),
-                    },
+                    Coordinate::cutoff("dlc.q_filter_hz", q, &g.q_filter_hz),
                 ];
                 let valid = dlc.validate(dt);
                 trials.push(point(ControllerKind::Dlc, label, at, valid, &|s| {
