@@ -168,3 +168,82 @@ pub fn check_convergence(m: &DMatrix<f64>) -> ConvergenceReport {
         monotone: sigma < 1.0,
     }
 }
+
+/// Lifted matrix of the ILC's Q-filter for one joint (`None`: the identity): the
+/// zero-phase Butterworth of [`crate::IlcController`] with its zero padding, column j
+/// the filtered unit pulse at sample j. Symmetric up to round-off (forward–backward).
+pub fn q_filter_matrix(n: usize, dt: f64, cutoff_hz: Option<f64>) -> DMatrix<f64> {
+    let Some(fc) = cutoff_hz else {
+        return DMatrix::identity(n, n);
+    };
+    let mut m = DMatrix::zeros(n, n);
+    let mut e = vec![0.0; n];
+    for j in 0..n {
+        e[j] = 1.0;
+        let col = iterdig_model::signal::filtfilt_lowpass_padded(
+            &e,
+            dt,
+            fc,
+            iterdig_model::signal::Padding::Zero,
+        );
+        for (i, v) in col.into_iter().enumerate() {
+            m[(i, j)] = v;
+        }
+        e[j] = 0.0;
+    }
+    m
+}
+
+/// The pass-to-pass matrix of the three-joint PD-ILC with its Q-filter around a
+/// feedforward u*: δu_{k+1} = Q(I − L·T)·δu_k, the law of [`crate::IlcController`]
+/// (u_{k+1} − F·r = Q[u_k − F·r + L·q̃_k]) with the error deviation δq̃ = −T·δu.
+/// `t` is the lifted plant (3N × 3N, joint-major: row and column j·N + i are joint j at
+/// sample i) from the feedforward to the encoder readings, coupling included; L and Q
+/// act per joint. The learning converges locally iff ρ of the result is below 1.
+pub fn ilc_pass_matrix(t: &DMatrix<f64>, s: &crate::IlcSettings, dt: f64) -> DMatrix<f64> {
+    let n = t.nrows() / 3;
+    assert!(
+        t.is_square() && t.nrows() == 3 * n,
+        "ilc_pass_matrix needs a 3N × 3N plant"
+    );
+    let q = q_filter_matrix(n, dt, s.q_filter_hz);
+    let mut m = DMatrix::zeros(3 * n, 3 * n);
+    for j in 0..3 {
+        let l = pd_learning_matrix(n, dt, s.p[j], s.d[j], s.velocity_half_width, s.lead);
+        let mut inner = -(&l * t.rows(j * n, n));
+        for i in 0..n {
+            inner[(i, j * n + i)] += 1.0;
+        }
+        m.rows_mut(j * n, n).copy_from(&(&q * inner));
+    }
+    m
+}
+
+/// ρ(M) estimated from the growth of ‖Mᵏx‖ (power iteration from a fixed start
+/// vector): the geometric mean of the last `steps / 3` growth factors of `steps`. For
+/// matrices too large for [`spectral_radius`]'s Schur form; a complex dominant pair
+/// still gives its modulus, as the mean of the growth over its rotation. The start
+/// vector must not be orthogonal to the dominant mode: it is dense and irregular.
+pub fn spectral_radius_by_growth(m: &DMatrix<f64>, steps: usize) -> f64 {
+    assert!(m.is_square() && steps >= 3, "a square matrix and ≥ 3 steps");
+    let n = m.nrows();
+    if n == 0 {
+        return 0.0;
+    }
+    let mut x = nalgebra::DVector::from_fn(n, |i, _| ((i * 7919) % 1000) as f64 / 1000.0 - 0.4995);
+    x /= x.norm();
+    let tail = steps / 3;
+    let mut log_sum = 0.0;
+    for k in 0..steps {
+        x = m * &x;
+        let norm = x.norm();
+        if norm == 0.0 || !norm.is_finite() {
+            return if norm == 0.0 { 0.0 } else { f64::INFINITY };
+        }
+        if k >= steps - tail {
+            log_sum += norm.ln();
+        }
+        x /= norm;
+    }
+    (log_sum / tail as f64).exp()
+}

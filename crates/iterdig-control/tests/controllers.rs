@@ -6,6 +6,7 @@ mod common;
 use common::*;
 use iterdig_control::*;
 use iterdig_model::{InverseModel, Joint3, JointTrajectory};
+use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 
 const MODEL: LinearModel = LinearModel { m: 0.05, c: 1.0 };
@@ -389,4 +390,56 @@ fn invalid_reference_is_rejected() {
             ..
         }
     ));
+}
+
+#[test]
+fn the_lifted_pass_matrix_is_the_ilc_controllers_own_update() {
+    // Oracle: IlcController::end_pass. Its update is affine,
+    // u_{k+1} − F·r = Q(u_k − F·r) + Q·L·ẽ_k, and ilc_pass_matrix(T) = Q − Q·L·T, so with
+    // T = 0 it gives Q and with T = I it gives Q − Q·L. Pass 1 (u_1 = F·r) with an
+    // error ẽ gives Q·L·ẽ; pass 2 with no error gives Q(u_2 − F·r).
+    let r = reference(80, 6);
+    let n = r.len();
+    let s = IlcSettings {
+        p: [0.7, 0.2, 1.1],
+        d: [0.05, 0.4, 0.3],
+        velocity_half_width: 3,
+        lead: 2,
+        q_filter_hz: Some(4.0),
+    };
+    let mut c = IlcController::new(&r, &MODEL, &FeedbackSettings::default(), &s).unwrap();
+    let uff = c.feedforward().to_vec();
+    let e: Vec<Joint3> = (0..n)
+        .map(|i| {
+            let t = i as f64 * r.dt;
+            Joint3::new(
+                (7.0 * t).sin() * 0.01,
+                t * t * 0.02 - 0.01,
+                (13.0 * t).cos() * 0.005,
+            )
+        })
+        .collect();
+    let q_meas: Vec<Joint3> = (0..n).map(|i| r.q[i] - e[i]).collect();
+    let rec = |pass, q_meas, u_sent| PassRecord {
+        pass,
+        dt: r.dt,
+        q_meas,
+        u_sent,
+    };
+    c.end_pass(&rec(1, &q_meas, &uff)).unwrap();
+    let u2 = c.feedforward().to_vec();
+    c.end_pass(&rec(2, &r.q, &u2)).unwrap();
+    let u3 = c.feedforward().to_vec();
+
+    let lift = |v: &[Joint3]| DVector::from_fn(3 * n, |k, _| v[k % n][k / n]);
+    let dev = |u: &[Joint3]| lift(&u.iter().zip(&uff).map(|(a, b)| a - b).collect::<Vec<_>>());
+    let m0 = lifted::ilc_pass_matrix(&DMatrix::zeros(3 * n, 3 * n), &s, r.dt);
+    let m1 = lifted::ilc_pass_matrix(&DMatrix::identity(3 * n, 3 * n), &s, r.dt);
+    let ql_e = (&m0 - &m1) * lift(&e);
+    let q_u2 = &m0 * dev(&u2);
+    let scale = dev(&u2).amax();
+    assert!((ql_e - dev(&u2)).amax() < 1e-12 * scale.max(1.0));
+    assert!((q_u2 - dev(&u3)).amax() < 1e-12 * scale.max(1.0));
+    // The Q-filter really acts (the check is not the identity's).
+    assert!((dev(&u3) - dev(&u2)).amax() > 1e-3 * scale);
 }

@@ -295,3 +295,36 @@ fn non_triangular_matrices_use_the_general_eigen_solver() {
     }
     assert!(ma[(5, 8)] != 0.0 && ma[(8, 5)] != 0.0);
 }
+
+#[test]
+fn the_growth_estimate_of_rho_agrees_with_the_schur_form() {
+    // A dense non-symmetric matrix, and one whose dominant eigenvalues are a complex
+    // pair (0.9·e^{±0.5i}) with a real 0.85 close behind.
+    let n = 40;
+    let a = DMatrix::from_fn(n, n, |i, j| (((i * 31 + j * 17) % 23) as f64 - 11.0) / 60.0);
+    let exact = spectral_radius(&a);
+    let est = spectral_radius_by_growth(&a, 600);
+    // The growth over a window of W steps oscillates with the angle of a complex pair
+    // or the beat of close moduli: the estimate's error goes as 1/W (here 1.1e-3 of ρ
+    // at W = 200, 600 steps).
+    assert!((est - exact).abs() < 2e-3 * exact, "{est} vs {exact}");
+    let mut d = DMatrix::zeros(n, n);
+    for i in 0..n - 2 {
+        d[(i, i)] = 0.85 - 0.01 * i as f64;
+    }
+    let (c, s) = (0.9 * 0.5f64.cos(), 0.9 * 0.5f64.sin());
+    d[(n - 2, n - 2)] = c;
+    d[(n - 2, n - 1)] = -s;
+    d[(n - 1, n - 2)] = s;
+    d[(n - 1, n - 1)] = c;
+    let basis = DMatrix::from_fn(n, n, |i, j| {
+        if i == j {
+            2.0
+        } else {
+            ((i + 2 * j) % 5) as f64 / 10.0
+        }
+    });
+    let m = &basis * d * basis.clone().try_inverse().unwrap();
+    let est = spectral_radius_by_growth(&m, 3000);
+    assert!((est - 0.9).abs() < 2e-3 * 0.9, "{est}");
+}

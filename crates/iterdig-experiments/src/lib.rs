@@ -12,6 +12,8 @@
 //! * [`replay`]: the replay benchmark of §IV-B; [`table1`]: Table I;
 //! * [`live`]: live-soil trials (Fig. 9); [`trench`]: a trench as a sequence of cuts;
 //! * [`vso_model`]: the VSO's m and d on the controllers' model machine (mismatch);
+//! * [`lifted`]: the replay's closed loop as a lifted matrix, and the ILC's local
+//!   convergence on it;
 //! * [`tune`]: the fair grid search on cut A; [`metrics`]: RMS tip error and path
 //!   distance; [`sensitivity`]: the clay results against c_u; [`reproduce`]: all of
 //!   the paper's experiments in one call;
@@ -44,6 +46,7 @@ pub mod extraction;
 pub mod field;
 pub mod free_air;
 pub mod law;
+pub mod lifted;
 pub mod limits;
 pub mod live;
 pub mod metrics;
