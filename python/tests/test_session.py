@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import iterdig
-from conftest import CUTS, DATA, cli_json, gil_pauses
+from conftest import CUTS, DATA, REPO, cli_json, gil_pauses
 
 # The [ilc] and [dlc] tables of configs/controllers.toml (the laws' parameters), read
 # from the shipped settings so that a retuning (iterdig tune) does not desynchronise them.
@@ -145,3 +145,34 @@ def test_run_passes_releases_the_gil(machine):
     pause, call = gil_pauses(lambda: s.run_passes(jobs))
     assert call > 0.05, "the call is too short to tell"
     assert pause < 0.5 * call, (pause, call)
+
+
+def test_lifted_plant_predicts_a_whole_pass_change(tmp_path):
+    # Oracle: the session's own passes. T is built column by column (one sample of one
+    # joint at a time); a change of the whole feedforward along a smooth direction v
+    # must move the encoder readings by T @ v (superposition, to first order). Ideal
+    # encoders on both sides: a quantised reading would not resolve h = 1e-6.
+    # Measured on cut A at u0: the largest difference 6.1e-5 of the largest predicted
+    # value (1.2e-5 with eps = 1e-7; 7.7e-3 with eps = 1e-4, whose columns straddle the
+    # loop's kinks, so the bound 1e-3 fails there).
+    text = (
+        (REPO / "configs" / "pc05.toml")
+        .read_text()
+        .replace("resolution = 3.835e-4", "resolution = 0.0")
+        .replace("noise_std = 1.0e-4", "noise_std = 0.0")
+    )
+    assert "resolution = 0.0" in text and "noise_std = 0.0" in text
+    ideal = tmp_path / "ideal.toml"
+    ideal.write_text(text)
+    s = iterdig.ReplaySession(iterdig.Dataset.read(DATA / "cut_A.csv"), machine=iterdig.Machine.from_toml(ideal), repeat=0)
+    k, u, n = s.passes - 1, s.u0, s.samples
+    T = s.lifted_plant(k, u)
+    assert T.shape == (3 * n, 3 * n)
+    t = np.arange(n) * s.dt
+    v = np.stack([np.sin(2 * np.pi * t / 3), np.cos(2 * np.pi * t / 5), np.sin(2 * np.pi * t / 2 + 1)], axis=1)
+    h = 1e-6
+    fd = ((s.run_pass(k, u + h * v).q_meas - s.run_pass(k, u).q_meas) / h).T.reshape(-1)
+    pred = T @ v.T.reshape(-1)
+    assert np.abs(fd - pred).max() < 1e-3 * np.abs(pred).max()
+    with pytest.raises(ValueError, match="eps"):
+        s.lifted_plant(k, u, eps=0.0)

@@ -9,8 +9,8 @@
 //!
 //! Prints, for D = 0.8 … 6.4 (P = 2, 0.25 Hz, as shipped otherwise): ρ of the whole
 //! 3N × 3N matrix (power iteration), ρ of each joint's diagonal block (Schur), and the
-//! replay's mean RMS over its 12 passes (the tuning's score). Then the same ρ with ε
-//! halved, and at encoder-noise seeds 2 and 3 (another operating point u*).
+//! replay's mean RMS over its 12 passes (the tuning's score), and ρ with ε / 10. Then
+//! ρ at encoder-noise seeds 2 and 3 (another operating point u*).
 
 use iterdig_control::lifted::{ilc_pass_matrix, spectral_radius, spectral_radius_by_growth};
 use iterdig_control::{ControllerKind, IlcSettings};
@@ -46,20 +46,20 @@ fn main() -> Res<()> {
         3 * n,
         t0.elapsed().as_secs_f64()
     );
-    let t_half = lifted_plant(&ctx, &data, ilc.feedforward(), pass, LIFT_EPS / 2.0)?;
-    let dmax = (&t - &t_half).amax();
+    let t_tenth = lifted_plant(&ctx, &data, ilc.feedforward(), pass, LIFT_EPS / 10.0)?;
+    let dmax = (&t - &t_tenth).amax();
     println!(
-        "T at eps/2: max |change| {dmax:.3e} against max |T| {:.3e}",
+        "T at eps/10: max |change| {dmax:.3e} against max |T| {:.3e}",
         t.amax()
     );
 
-    println!("| D (cmd·s/rad) | rho, 3 joints | rho per joint (boom, stick, bucket) | rho at eps/2 | replay mean RMS (cm) |");
+    println!("| D (cmd·s/rad) | rho, 3 joints | rho per joint (boom, stick, bucket) | rho at eps/10 | replay mean RMS (cm) |");
     println!("|---|---|---|---|---|");
     for d in D {
         let s = at(d);
         let m = ilc_pass_matrix(&t, &s, dt);
         let rho = spectral_radius_by_growth(&m, GROWTH_STEPS);
-        let rho_half = spectral_radius_by_growth(&ilc_pass_matrix(&t_half, &s, dt), GROWTH_STEPS);
+        let rho_tenth = spectral_radius_by_growth(&ilc_pass_matrix(&t_tenth, &s, dt), GROWTH_STEPS);
         let per: Vec<String> = (0..3)
             .map(|j| {
                 let block = m.view((j * n, j * n), (n, n)).into_owned();
@@ -77,7 +77,7 @@ fn main() -> Res<()> {
             Err(e) => format!("failed: {e}"),
         };
         println!(
-            "| {d} | {rho:.4} | {} | {rho_half:.4} | {score} |",
+            "| {d} | {rho:.4} | {} | {rho_tenth:.4} | {score} |",
             per.join(", ")
         );
     }

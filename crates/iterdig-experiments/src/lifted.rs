@@ -25,11 +25,13 @@ use iterdig_model::Joint3;
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-/// Step of the finite differences, in command units (of the [-1, 1] range). Halving
-/// it on cut A moves T's entries by at most 7.5e-4 (the largest entry is 3.9e-2: the
-/// closed loop is piecewise smooth, with kinks at the valve stops) and ρ at every D of
-/// docs/control.md's table not in its 4th decimal.
-pub const LIFT_EPS: f64 = 1e-4;
+/// Step of the finite differences, in command units (of the [-1, 1] range). The
+/// closed loop is only piecewise smooth (valve stops, the orifices' switch of chamber
+/// at a closed spool), so a large step straddles kinks: at 1e-4 T's entries were off
+/// by up to 2.4e-3 on cut A. At 1e-6 T agrees with 1e-7 to round-off, and T·v predicts
+/// the change of the readings under a whole-pass change h·v within 6e-5 of its largest
+/// value (1.2e-5 at 1e-7; docs/control.md, python/tests/test_session.py).
+pub const LIFT_EPS: f64 = 1e-6;
 
 /// Power-iteration steps of [`ilc_convergence`]'s spectral radius.
 pub const GROWTH_STEPS: usize = 600;

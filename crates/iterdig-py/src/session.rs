@@ -19,7 +19,7 @@ use iterdig_experiments::{Context, ControllerSettings};
 use iterdig_model::Joint3;
 use iterdig_sim::pass::SimulatedPass;
 use iterdig_sim::MachineConfig;
-use numpy::PyArray2;
+use numpy::{IntoPyArray, PyArray2};
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -202,6 +202,38 @@ impl ReplaySession {
         let core = self.core.clone();
         let out = py.detach(move || core.run(k, u))?;
         Ok(PassResult::from(out))
+    }
+
+    /// The lifted plant T of pass ``k`` (0-based) around the feedforward ``u`` (N, 3):
+    /// a (3N, 3N) array, joint-major (row and column ``j*N + i`` are joint ``j`` at
+    /// sample ``i``; lift an (N, 3) array with ``a.T.reshape(-1)``), such that a small
+    /// feedforward change ``du`` changes the encoder readings by ``T @ du``. Found by
+    /// finite differences of step ``eps`` (command units) with ideal encoders, feedback,
+    /// clamping and the pass's disturbance in the loop (3N + 1 passes in Rust, all
+    /// cores). For a linear learning law ``u_next = u + L @ e`` the pass-to-pass matrix
+    /// is ``I - L @ T``; the shipped ILC's is ``Q (I - L T)`` (docs/control.md, "Where
+    /// the ILC's gains stop converging").
+    #[pyo3(signature = (k, u, eps = iterdig_experiments::lifted::LIFT_EPS))]
+    fn lifted_plant<'py>(
+        &self,
+        py: Python<'py>,
+        k: usize,
+        u: JointArray<'py>,
+        eps: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.core.check_k(k)?;
+        let u = joints_from(&u, "u")?;
+        self.core.check_u(&u)?;
+        let core = self.core.clone();
+        let t = py
+            .detach(move || {
+                iterdig_experiments::lifted::lifted_plant(&core.ctx, &core.data, &u, k + 1, eps)
+            })
+            .map_err(experiment_error)?;
+        Ok(
+            numpy::ndarray::Array2::from_shape_fn((t.nrows(), t.ncols()), |(i, j)| t[(i, j)])
+                .into_pyarray(py),
+        )
     }
 
     /// Runs several passes ``[(k, u), ...]`` in parallel in Rust (rayon, all cores);
