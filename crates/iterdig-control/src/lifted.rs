@@ -247,3 +247,40 @@ pub fn spectral_radius_by_growth(m: &DMatrix<f64>, steps: usize) -> f64 {
     }
     (log_sum / tail as f64).exp()
 }
+
+/// The pass-to-pass matrix of the DLC (8) around a feedforward u*: the DLC learns
+/// u_{k+1} − F·r = Q·A·(u_sent,k − F·y(q_k)) (A its optional moving average, Q its
+/// optional Q-filter, per joint), so δu_{k+1} = Q·A·(S − J·T)·δu_k with `sent` S the
+/// lifted map from the feedforward to the commands sent (identity but for the feedback
+/// and the valve stops), `inverse` J the lifted derivative of F·y with respect to the
+/// readings and `readings` T the lifted plant. All 3N × 3N, joint-major. With F the
+/// plant's exact inverse and no stop, S = J·T and the matrix is 0: one-pass learning,
+/// (10).
+pub fn dlc_pass_matrix(
+    sent: &DMatrix<f64>,
+    inverse: &DMatrix<f64>,
+    readings: &DMatrix<f64>,
+    s: &crate::DlcSettings,
+    dt: f64,
+) -> DMatrix<f64> {
+    let n = readings.nrows() / 3;
+    assert!(
+        [sent, inverse, readings]
+            .iter()
+            .all(|m| m.nrows() == 3 * n && m.ncols() == 3 * n),
+        "dlc_pass_matrix needs 3N × 3N matrices"
+    );
+    let inner = sent - inverse * readings;
+    let q = q_filter_matrix(n, dt, s.q_filter_hz);
+    let filter = if s.smooth_half_width > 0 {
+        &q * moving_average_matrix(n, s.smooth_half_width)
+    } else {
+        q
+    };
+    let mut m = DMatrix::zeros(3 * n, 3 * n);
+    for j in 0..3 {
+        m.rows_mut(j * n, n)
+            .copy_from(&(&filter * inner.rows(j * n, n)));
+    }
+    m
+}

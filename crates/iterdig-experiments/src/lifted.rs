@@ -1,6 +1,6 @@
 //! `lifted`: the replay's closed loop linearised as a lifted matrix, and the local
-//! convergence of the PD-ILC's learning on it (docs/control.md, "Where the ILC's gains
-//! stop converging").
+//! convergence of the PD-ILC's and the DLC's learning on it (docs/control.md, "Where
+//! the ILC's gains stop converging" and "How close the DLC comes to one-pass learning").
 //!
 //! Around a feedforward u* the replay pass maps a feedforward deviation δu to a change
 //! of the encoder readings δq = T·δu + o(δu). T (3N × 3N, joint-major) is identified
@@ -12,16 +12,22 @@
 //! ε, not a slope. With the ILC's law, δu_{k+1} = Q(I − L·T)·δu_k
 //! ([`iterdig_control::lifted::ilc_pass_matrix`]), so the learning converges near u*
 //! iff ρ(Q(I − L·T)) < 1 (Bristow, Tharayil and Alleyne, "A survey of iterative
-//! learning control", IEEE Control Systems Magazine, 2006).
+//! learning control", IEEE Control Systems Magazine, 2006). The DLC (8) learns from
+//! the commands sent and F·y of the readings: δu_{k+1} = Q·A·(S − J·T)·δu_k with S the
+//! lifted map to the commands sent and J the derivative of F·y
+//! ([`iterdig_control::lifted::dlc_pass_matrix`]); it is 0 for an exact F and no
+//! valve stop, the paper's one-pass learning (10).
 
 use crate::error::{ExperimentError, Result};
 use crate::law::Law;
 use crate::replay::{check_dataset, replay_controller, replay_pass};
 use crate::setup::Context;
-use iterdig_control::lifted::{ilc_pass_matrix, spectral_radius_by_growth};
-use iterdig_control::{Controller, ControllerKind, CtController, IlcSettings};
+use iterdig_control::dlc::recorded_motion;
+use iterdig_control::lifted::{dlc_pass_matrix, ilc_pass_matrix, spectral_radius_by_growth};
+use iterdig_control::{Controller, ControllerKind, CtController, DlcSettings, IlcSettings};
 use iterdig_io::Dataset;
-use iterdig_model::Joint3;
+use iterdig_model::signal::DiffSettings;
+use iterdig_model::{InverseModel, Joint3};
 use nalgebra::DMatrix;
 use serde::Serialize;
 
@@ -36,9 +42,21 @@ pub const LIFT_EPS: f64 = 1e-6;
 /// Power-iteration steps of [`ilc_convergence`]'s spectral radius.
 pub const GROWTH_STEPS: usize = 600;
 
+/// The replay's closed loop of one pass, lifted around a feedforward (module doc):
+/// what a feedforward change does to the encoder readings and to the commands sent.
+#[derive(Clone, Debug)]
+pub struct LiftedLoop {
+    /// T: d(readings)/d(feedforward), 3N × 3N, joint-major.
+    pub readings: DMatrix<f64>,
+    /// S: d(commands sent)/d(feedforward) (the identity but for the feedback's answer
+    /// and the valve stops), 3N × 3N.
+    pub sent: DMatrix<f64>,
+    /// The readings of the pass at the feedforward itself (ideal encoders).
+    pub q: Vec<Joint3>,
+}
+
 /// The lifted plant T of replay pass `pass` (from 1) around the feedforward `u`
-/// (one per sample of the reference), with ideal encoders (module doc). Columns in
-/// parallel; the same bits on any thread count.
+/// (one per sample of the reference), with ideal encoders (module doc).
 pub fn lifted_plant(
     ctx: &Context,
     data: &Dataset,
@@ -46,6 +64,18 @@ pub fn lifted_plant(
     pass: usize,
     eps: f64,
 ) -> Result<DMatrix<f64>> {
+    Ok(lifted_loop(ctx, data, u, pass, eps)?.readings)
+}
+
+/// [`lifted_plant`] with the commands sent as well. Columns in parallel; the same
+/// bits on any thread count.
+pub fn lifted_loop(
+    ctx: &Context,
+    data: &Dataset,
+    u: &[Joint3],
+    pass: usize,
+    eps: f64,
+) -> Result<LiftedLoop> {
     check_dataset(ctx, data)?;
     let n = ctx.reference.joints.len();
     if u.len() != n || pass == 0 || !(eps.is_finite() && eps > 0.0) {
@@ -59,42 +89,85 @@ pub fn lifted_plant(
     cfg.sensors.resolution = 0.0;
     cfg.sensors.noise_std = 0.0;
     let ideal = ctx.rebuilt(cfg, ctx.controllers.clone())?;
-    let run = |u: Vec<Joint3>| -> Result<Vec<Joint3>> {
+    let run = |u: Vec<Joint3>| -> Result<(Vec<Joint3>, Vec<Joint3>)> {
         let mut c = CtController::with_feedforward(&ideal.reference.joints, u, &ideal.cfg.feedback)
             .map_err(ExperimentError::input)?;
         let log = replay_pass(&ideal, &mut c as &mut dyn Controller, data, pass)
             .map_err(|e| ExperimentError::simulation("lifted plant", e))?;
-        Ok(log.q_meas)
+        Ok((log.q_meas, log.u))
     };
-    let base = run(u.to_vec())?;
+    let (mut q0, u0) = run(u.to_vec())?;
     let columns: Vec<usize> = (0..3 * n).collect();
-    let cols = crate::par::map(&columns, |&c| -> Result<Vec<f64>> {
+    let cols = crate::par::map(&columns, |&c| -> Result<(Vec<f64>, Vec<f64>)> {
         let (j, i) = (c / n, c % n);
         let mut v = u.to_vec();
         v[i][j] += eps;
-        let q = run(v)?;
-        Ok((0..3 * n)
-            .map(|r| (q[r % n][r / n] - base[r % n][r / n]) / eps)
-            .collect())
+        let (q, us) = run(v)?;
+        let diff = |a: &[Joint3], b: &[Joint3]| -> Vec<f64> {
+            (0..3 * n)
+                .map(|r| (a[r % n][r / n] - b[r % n][r / n]) / eps)
+                .collect()
+        };
+        Ok((diff(&q, &q0), diff(&us, &u0)))
     });
-    let mut t = DMatrix::zeros(3 * n, 3 * n);
+    let mut readings = DMatrix::zeros(3 * n, 3 * n);
+    let mut sent = DMatrix::zeros(3 * n, 3 * n);
     for (c, col) in cols.into_iter().enumerate() {
-        for (r, v) in col?.into_iter().enumerate() {
-            t[(r, c)] = v;
-        }
+        let (dq, du) = col?;
+        readings.set_column(c, &nalgebra::DVector::from_vec(dq));
+        sent.set_column(c, &nalgebra::DVector::from_vec(du));
     }
-    Ok(t)
+    q0.truncate(n);
+    Ok(LiftedLoop {
+        readings,
+        sent,
+        q: q0,
+    })
 }
 
-/// The local convergence of the ILC's learning at several settings, around the
-/// shipped ILC's last feedforward on `data`.
+/// J: the lifted derivative of the DLC's F·y (the inverse model along the record
+/// smoothed and differentiated by `diff`, [`recorded_motion`]) with respect to the
+/// readings `q`, by finite differences of step `eps` rad; 3N × 3N, joint-major.
+pub fn lifted_inverse(
+    model: &dyn InverseModel,
+    q: &[Joint3],
+    dt: f64,
+    diff: &DiffSettings,
+    eps: f64,
+) -> DMatrix<f64> {
+    let n = q.len();
+    let fy = |q: &[Joint3]| model.inverse(&recorded_motion(q, dt, diff));
+    let base = fy(q);
+    let columns: Vec<usize> = (0..3 * n).collect();
+    let cols = crate::par::map(&columns, |&c| {
+        let mut v = q.to_vec();
+        v[c % n][c / n] += eps;
+        let f = fy(&v);
+        (0..3 * n)
+            .map(|r| (f[r % n][r / n] - base[r % n][r / n]) / eps)
+            .collect::<Vec<f64>>()
+    });
+    let mut m = DMatrix::zeros(3 * n, 3 * n);
+    for (c, col) in cols.into_iter().enumerate() {
+        m.set_column(c, &nalgebra::DVector::from_vec(col));
+    }
+    m
+}
+
+/// Step of [`lifted_inverse`]'s finite differences, rad: F·y is smooth in the readings
+/// (a Savitzky–Golay fit, then the dynamic inverse), far from the quantisation step.
+pub const INVERSE_EPS: f64 = 1e-7;
+
+/// The local convergence of a learning law at several settings, around the context's
+/// law's last feedforward on `data` ([`ilc_convergence`], [`dlc_convergence`]).
 #[derive(Clone, Debug, Serialize)]
-pub struct IlcConvergence {
-    /// The pass linearised: the last one of the shipped ILC's replay (M + repeat).
+pub struct LearningConvergence {
+    /// The pass linearised: the last one of the law's replay (M + repeat).
     pub pass: usize,
     /// Samples whose three columns of T are all zero (every valve at a stop).
     pub zero_columns: usize,
-    /// Per settings given, ρ(Q(I − L·T)) ([`spectral_radius_by_growth`]).
+    /// Per settings given, ρ of the law's pass-to-pass matrix
+    /// ([`spectral_radius_by_growth`]).
     pub spectral_radius: Vec<f64>,
 }
 
@@ -106,7 +179,7 @@ pub fn ilc_convergence(
     data: &Dataset,
     repeat: usize,
     settings: &[IlcSettings],
-) -> Result<IlcConvergence> {
+) -> Result<LearningConvergence> {
     let dt = ctx.reference.joints.dt;
     for s in settings {
         s.validate(dt).map_err(ExperimentError::input)?;
@@ -122,7 +195,45 @@ pub fn ilc_convergence(
         .iter()
         .map(|s| spectral_radius_by_growth(&ilc_pass_matrix(&t, s, dt), GROWTH_STEPS))
         .collect();
-    Ok(IlcConvergence {
+    Ok(LearningConvergence {
+        pass,
+        zero_columns,
+        spectral_radius,
+    })
+}
+
+/// As [`ilc_convergence`] for the DLC: replays `data` with the context's DLC, lifts the
+/// last pass around its final feedforward ([`lifted_loop`]) and F·y around that pass's
+/// readings ([`lifted_inverse`], per settings: J depends on the smoothing), and gives
+/// ρ(Q·A·(S − J·T)) ([`dlc_pass_matrix`]) for each of `settings`. F is the context's
+/// model machine, so a context with a wrong model ([`Context::with_model`]) measures
+/// what the mismatch does to the DLC's learning.
+pub fn dlc_convergence(
+    ctx: &Context,
+    data: &Dataset,
+    repeat: usize,
+    settings: &[DlcSettings],
+) -> Result<LearningConvergence> {
+    let dt = ctx.reference.joints.dt;
+    for s in settings {
+        s.validate(dt).map_err(ExperimentError::input)?;
+    }
+    let mut dlc = ControllerKind::Dlc.build(ctx)?;
+    replay_controller(ctx, "dlc", dlc.as_mut(), data, repeat)?;
+    let pass = data.passes.len() + repeat;
+    let lifted = lifted_loop(ctx, data, dlc.feedforward(), pass, LIFT_EPS)?;
+    let t = &lifted.readings;
+    let zero_columns = (0..t.ncols())
+        .filter(|&c| t.column(c).iter().all(|&v| v == 0.0))
+        .count();
+    let spectral_radius = settings
+        .iter()
+        .map(|s| {
+            let j = lifted_inverse(ctx.model.as_ref(), &lifted.q, dt, &s.diff(), INVERSE_EPS);
+            spectral_radius_by_growth(&dlc_pass_matrix(&lifted.sent, &j, t, s, dt), GROWTH_STEPS)
+        })
+        .collect();
+    Ok(LearningConvergence {
         pass,
         zero_columns,
         spectral_radius,

@@ -1,22 +1,32 @@
-//! Where the ILC's gains stop converging (docs/control.md): the lifted pass-to-pass
-//! matrix Q(I − L·T) of the PD-ILC with its Q-filter, on the replay's closed loop
-//! linearised around the shipped ILC's last feedforward on cut A
-//! (`iterdig_experiments::lifted`), against the replay of cut A at the same gains.
+//! The learning laws' lifted pass-to-pass matrices on the replay's closed loop of cut A
+//! (`iterdig_experiments::lifted`; docs/control.md, "Where the ILC's gains stop
+//! converging" and "How close the DLC comes to one-pass learning").
 //!
 //! ```sh
-//! cargo run --release -p iterdig-experiments --example ilc_lifted
+//! cargo run --release -p iterdig-experiments --example lifted
 //! ```
+//!
+//! **ILC.** The matrix Q(I − L·T) of the PD-ILC with its Q-filter, linearised around
+//! the shipped ILC's last feedforward, against the replay of cut A at the same gains.
 //!
 //! Prints, for D = 0.8 … 6.4 (P = 2, 0.25 Hz, as shipped otherwise): ρ of the whole
 //! 3N × 3N matrix (power iteration), ρ of each joint's diagonal block (Schur), and the
 //! replay's mean RMS over its 12 passes (the tuning's score), and ρ with ε / 10. Then
 //! ρ at encoder-noise seeds 2 and 3 (another operating point u*).
+//!
+//! **DLC.** ρ(Q·A·(S − J·T)) of the shipped DLC and of the DLC without its Q-filter
+//! (the law as printed), the replay of both over 68 passes, then the shipped DLC's ρ
+//! when F comes from a machine whose valve gain, bulk modulus or boom mass is off.
 
 use iterdig_control::lifted::{ilc_pass_matrix, spectral_radius, spectral_radius_by_growth};
+use iterdig_control::DlcSettings;
 use iterdig_control::{ControllerKind, IlcSettings};
 use iterdig_experiments::law::Law;
-use iterdig_experiments::lifted::{ilc_convergence, lifted_plant, GROWTH_STEPS, LIFT_EPS};
+use iterdig_experiments::lifted::{
+    dlc_convergence, ilc_convergence, lifted_plant, GROWTH_STEPS, LIFT_EPS,
+};
 use iterdig_experiments::replay::{replay, replay_controller};
+use iterdig_experiments::sweep::perturb_machine_toml;
 use iterdig_experiments::Context;
 
 type Res<T> = Result<T, Box<dyn std::error::Error>>;
@@ -94,6 +104,51 @@ fn main() -> Res<()> {
             .map(|v| format!("{v:.4}"))
             .collect();
         println!("encoder seed {seed}: rho at D = {D:?}: {}", rho.join(", "));
+    }
+
+    let dlc = ctx.controllers.dlc.clone();
+    let unfiltered = DlcSettings {
+        q_filter_hz: None,
+        ..dlc.clone()
+    };
+    let both = [dlc.clone(), unfiltered];
+    let r = dlc_convergence(&ctx, &data, REPEAT, &both)?;
+    println!(
+        "DLC: rho {:.4} (shipped, {:?} Hz), {:.4} (no Q-filter)",
+        r.spectral_radius[0], dlc.q_filter_hz, r.spectral_radius[1]
+    );
+    for s in &both {
+        let mut st = ctx.controllers.clone();
+        st.dlc = s.clone();
+        let c = ctx.rebuilt(ctx.cfg.clone(), st)?;
+        let run = replay(&c, ControllerKind::Dlc, &data, 60)?;
+        let tail = &run.rms_m[20..];
+        let (lo, hi) = tail
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+        println!(
+            "  replay, Q-filter {:?}: passes 21-68 between {:.3} and {:.3} cm",
+            s.q_filter_hz,
+            lo * 100.0,
+            hi * 100.0
+        );
+    }
+    let text = iterdig_sim::config::DEFAULT_CONFIG_TOML;
+    println!("| F's machine | rho of the shipped DLC |");
+    println!("|---|---|");
+    for (key, f) in [
+        ("valve_gain", 0.8),
+        ("valve_gain", 0.9),
+        ("valve_gain", 1.1),
+        ("valve_gain", 1.2),
+        ("bulk_modulus", 0.5),
+        ("bulk_modulus", 2.0),
+        ("links.boom.mass", 1.2),
+    ] {
+        let model = perturb_machine_toml(text, "configs/pc05.toml", &[(key.into(), f)])?;
+        let c = Context::with_model(ctx.cfg.clone(), &model, ctx.controllers.clone())?;
+        let r = dlc_convergence(&c, &data, REPEAT, &both[..1])?;
+        println!("| {key} × {f} | {:.4} |", r.spectral_radius[0]);
     }
     Ok(())
 }
