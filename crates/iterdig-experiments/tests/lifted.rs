@@ -3,7 +3,7 @@
 //! converging", "How close the DLC comes to one-pass learning"). Oracle: the nonlinear
 //! replay of cut A at the same settings, independent of the lifted matrices.
 //!
-//! Measured (examples/ilc_lifted.rs), P = 2, 0.25 Hz: ρ(Q(I − L·T)) = 0.7706 at the
+//! Measured (examples/lifted.rs), P = 2, 0.25 Hz: ρ(Q(I − L·T)) = 0.7706 at the
 //! shipped D = 3.2, 0.8523 at 4.0, 1.1007 at 4.8 and 1.5976 at 6.4 (the boom's mode
 //! crosses 1); the same to 4 decimals with ε / 10, within 0.0007 at encoder seeds 2
 //! and 3, within 3.4e-5 at h/2 and h/4. The replay's mean RMS: 14.86, 15.86, 31.54 and
