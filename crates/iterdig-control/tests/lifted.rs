@@ -259,6 +259,22 @@ fn d_monotone_case_passes() {
     }
 }
 
+/// S·D·S⁻¹ with D diagonal (`diag(i)`) but for its last 2×2 block, the rotation-scaling
+/// of the pair 0.9·e^{±0.5i}: eigenvalues known by construction.
+fn similar_with_a_pair(s: &DMatrix<f64>, diag: impl Fn(usize) -> f64) -> DMatrix<f64> {
+    let n = s.nrows();
+    let mut d = DMatrix::zeros(n, n);
+    for i in 0..n - 2 {
+        d[(i, i)] = diag(i);
+    }
+    let (c, si) = (0.9 * 0.5f64.cos(), 0.9 * 0.5f64.sin());
+    d[(n - 2, n - 2)] = c;
+    d[(n - 2, n - 1)] = -si;
+    d[(n - 1, n - 2)] = si;
+    d[(n - 1, n - 1)] = c;
+    s * d * s.clone().try_inverse().unwrap()
+}
+
 #[test]
 fn non_triangular_matrices_use_the_general_eigen_solver() {
     // M = S·D·S⁻¹ with known eigenvalues, largest modulus 0.9 (a complex pair).
@@ -270,16 +286,7 @@ fn non_triangular_matrices_use_the_general_eigen_solver() {
             0.1 * ((i * 7 + j * 3) % 5) as f64 - 0.2
         }
     });
-    let mut d = DMatrix::zeros(n, n);
-    for i in 0..n - 2 {
-        d[(i, i)] = 0.8 - 0.1 * i as f64;
-    }
-    let (c, si) = (0.9 * 0.5f64.cos(), 0.9 * 0.5f64.sin());
-    d[(n - 2, n - 2)] = c;
-    d[(n - 2, n - 1)] = -si;
-    d[(n - 1, n - 2)] = si;
-    d[(n - 1, n - 1)] = c;
-    let m = &s * d * s.clone().try_inverse().unwrap();
+    let m = similar_with_a_pair(&s, |i| 0.8 - 0.1 * i as f64);
     let rep = check_convergence(&m);
     assert!(
         (rep.spectral_radius - 0.9).abs() < 1e-9,
@@ -308,15 +315,6 @@ fn the_growth_estimate_of_rho_agrees_with_the_schur_form() {
     // or the beat of close moduli: the estimate's error goes as 1/W (here 1.1e-3 of ρ
     // at W = 200, 600 steps).
     assert!((est - exact).abs() < 2e-3 * exact, "{est} vs {exact}");
-    let mut d = DMatrix::zeros(n, n);
-    for i in 0..n - 2 {
-        d[(i, i)] = 0.85 - 0.01 * i as f64;
-    }
-    let (c, s) = (0.9 * 0.5f64.cos(), 0.9 * 0.5f64.sin());
-    d[(n - 2, n - 2)] = c;
-    d[(n - 2, n - 1)] = -s;
-    d[(n - 1, n - 2)] = s;
-    d[(n - 1, n - 1)] = c;
     let basis = DMatrix::from_fn(n, n, |i, j| {
         if i == j {
             2.0
@@ -324,7 +322,7 @@ fn the_growth_estimate_of_rho_agrees_with_the_schur_form() {
             ((i + 2 * j) % 5) as f64 / 10.0
         }
     });
-    let m = &basis * d * basis.clone().try_inverse().unwrap();
+    let m = similar_with_a_pair(&basis, |i| 0.85 - 0.01 * i as f64);
     let est = spectral_radius_by_growth(&m, 3000);
     assert!((est - 0.9).abs() < 2e-3 * 0.9, "{est}");
 }

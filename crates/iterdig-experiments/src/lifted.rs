@@ -184,22 +184,37 @@ pub fn ilc_convergence(
     for s in settings {
         s.validate(dt).map_err(ExperimentError::input)?;
     }
-    let mut ilc = ControllerKind::Ilc.build(ctx)?;
-    replay_controller(ctx, "ilc", ilc.as_mut(), data, repeat)?;
-    let pass = data.passes.len() + repeat;
-    let t = lifted_plant(ctx, data, ilc.feedforward(), pass, LIFT_EPS)?;
-    let zero_columns = (0..t.ncols())
-        .filter(|&c| t.column(c).iter().all(|&v| v == 0.0))
-        .count();
+    let (pass, u) = operating_point(ctx, ControllerKind::Ilc, data, repeat)?;
+    let t = lifted_plant(ctx, data, &u, pass, LIFT_EPS)?;
     let spectral_radius = settings
         .iter()
         .map(|s| spectral_radius_by_growth(&ilc_pass_matrix(&t, s, dt), GROWTH_STEPS))
         .collect();
     Ok(LearningConvergence {
         pass,
-        zero_columns,
+        zero_columns: zero_columns(&t),
         spectral_radius,
     })
+}
+
+/// The operating point of a law's learning on `data`: the last pass of its replay
+/// with `repeat` repeated passes, and the feedforward it ends with.
+fn operating_point(
+    ctx: &Context,
+    kind: ControllerKind,
+    data: &Dataset,
+    repeat: usize,
+) -> Result<(usize, Vec<Joint3>)> {
+    let mut law = kind.build(ctx)?;
+    replay_controller(ctx, kind.name(), law.as_mut(), data, repeat)?;
+    Ok((data.passes.len() + repeat, law.feedforward().to_vec()))
+}
+
+/// Columns of a lifted plant that are all zero (every valve at a stop).
+fn zero_columns(t: &DMatrix<f64>) -> usize {
+    (0..t.ncols())
+        .filter(|&c| t.column(c).iter().all(|&v| v == 0.0))
+        .count()
 }
 
 /// As [`ilc_convergence`] for the DLC: replays `data` with the context's DLC, lifts the
@@ -218,14 +233,9 @@ pub fn dlc_convergence(
     for s in settings {
         s.validate(dt).map_err(ExperimentError::input)?;
     }
-    let mut dlc = ControllerKind::Dlc.build(ctx)?;
-    replay_controller(ctx, "dlc", dlc.as_mut(), data, repeat)?;
-    let pass = data.passes.len() + repeat;
-    let lifted = lifted_loop(ctx, data, dlc.feedforward(), pass, LIFT_EPS)?;
+    let (pass, u) = operating_point(ctx, ControllerKind::Dlc, data, repeat)?;
+    let lifted = lifted_loop(ctx, data, &u, pass, LIFT_EPS)?;
     let t = &lifted.readings;
-    let zero_columns = (0..t.ncols())
-        .filter(|&c| t.column(c).iter().all(|&v| v == 0.0))
-        .count();
     let spectral_radius = settings
         .iter()
         .map(|s| {
@@ -235,7 +245,7 @@ pub fn dlc_convergence(
         .collect();
     Ok(LearningConvergence {
         pass,
-        zero_columns,
+        zero_columns: zero_columns(t),
         spectral_radius,
     })
 }
