@@ -1,4 +1,7 @@
-//! Lifted (supervector) ILC theory for a linear SISO loop (Bristow et al. 2006).
+//! Lifted (supervector) ILC theory (Bristow et al. 2006): for a linear SISO loop, and
+//! the pass-to-pass matrices of the shipped PD-ILC and DLC on a lifted MIMO plant
+//! (`ilc_pass_matrix`, `dlc_pass_matrix`; the plant itself is identified on the
+//! simulator by `iterdig_experiments::lifted`).
 //!
 //! A pass of N samples is a vector; a causal LTI map is a lower-triangular Toeplitz
 //! matrix of its Markov parameters. With y_k = T(d_k + u_k) + T_r·r (2) and the
@@ -222,8 +225,10 @@ pub fn ilc_pass_matrix(t: &DMatrix<f64>, s: &crate::IlcSettings, dt: f64) -> DMa
 /// ρ(M) estimated from the growth of ‖Mᵏx‖ (power iteration from a fixed start
 /// vector): the geometric mean of the last `steps / 3` growth factors of `steps`. For
 /// matrices too large for [`spectral_radius`]'s Schur form; a complex dominant pair
-/// still gives its modulus, as the mean of the growth over its rotation. The start
-/// vector must not be orthogonal to the dominant mode: it is dense and irregular.
+/// still gives its modulus, as the mean of the growth over its rotation, with an error
+/// that goes as 1/(steps/3) (1.1e-3 of ρ at 600 steps on the dense test matrix of
+/// tests/lifted.rs). The start vector must not be orthogonal to the dominant mode: it
+/// is dense and irregular.
 pub fn spectral_radius_by_growth(m: &DMatrix<f64>, steps: usize) -> f64 {
     assert!(m.is_square() && steps >= 3, "a square matrix and ≥ 3 steps");
     let n = m.nrows();

@@ -39,7 +39,8 @@ use serde::Serialize;
 /// value (1.2e-5 at 1e-7; docs/control.md, python/tests/test_session.py).
 pub const LIFT_EPS: f64 = 1e-6;
 
-/// Power-iteration steps of [`ilc_convergence`]'s spectral radius.
+/// Power-iteration steps of the spectral radius of [`ilc_convergence`] and
+/// [`dlc_convergence`].
 pub const GROWTH_STEPS: usize = 600;
 
 /// The replay's closed loop of one pass, lifted around a feedforward (module doc):
@@ -51,7 +52,8 @@ pub struct LiftedLoop {
     /// S: d(commands sent)/d(feedforward) (the identity but for the feedback's answer
     /// and the valve stops), 3N × 3N.
     pub sent: DMatrix<f64>,
-    /// The readings of the pass at the feedforward itself (ideal encoders).
+    /// The readings of the pass at the feedforward itself (ideal encoders), N samples:
+    /// where [`dlc_convergence`] linearises F·y.
     pub q: Vec<Joint3>,
 }
 
