@@ -166,7 +166,8 @@ pub const INVERSE_EPS: f64 = 1e-7;
 pub struct LearningConvergence {
     /// The pass linearised: the last one of the law's replay (M + repeat).
     pub pass: usize,
-    /// Samples whose three columns of T are all zero (every valve at a stop).
+    /// Columns of T (joint, sample) that are all zero: that joint's valve is at a stop
+    /// at that sample, so its feedforward changes nothing.
     pub zero_columns: usize,
     /// Per settings given, ρ of the law's pass-to-pass matrix
     /// ([`spectral_radius_by_growth`]).
@@ -212,7 +213,7 @@ fn operating_point(
     Ok((data.passes.len() + repeat, law.feedforward().to_vec()))
 }
 
-/// Columns of a lifted plant that are all zero (every valve at a stop).
+/// Columns of a lifted plant that are all zero (a valve at a stop at that sample).
 fn zero_columns(t: &DMatrix<f64>) -> usize {
     (0..t.ncols())
         .filter(|&c| t.column(c).iter().all(|&v| v == 0.0))
@@ -249,5 +250,78 @@ pub fn dlc_convergence(
         pass,
         zero_columns: zero_columns(t),
         spectral_radius,
+    })
+}
+
+/// The local convergence of one learning law's shipped update (`convergence`).
+#[derive(Clone, Debug, Serialize)]
+pub struct LawConvergence {
+    /// `ilc` or `dlc`.
+    pub controller: String,
+    /// The pass linearised: the last one of the law's replay (M + repeat).
+    pub pass: usize,
+    /// Columns of T (joint, sample) that are all zero (that valve at a stop there).
+    pub zero_columns: usize,
+    /// ρ of the law's pass-to-pass matrix.
+    pub spectral_radius: f64,
+    /// ρ < 1: the learning converges near the law's final feedforward.
+    pub converges: bool,
+}
+
+/// `iterdig convergence`: each law's local convergence on one dataset.
+#[derive(Clone, Debug, Serialize)]
+pub struct ConvergenceCheck {
+    /// Cut name of the dataset.
+    pub cut: String,
+    /// Repeated passes of the replays that set the operating points.
+    pub repeat: usize,
+    /// One per law asked for, in that order.
+    pub laws: Vec<LawConvergence>,
+}
+
+/// The context's ILC and/or DLC settings checked on `data` ([`ilc_convergence`],
+/// [`dlc_convergence`]); `kinds` may hold `Ilc` and `Dlc` only: `ct` does not learn
+/// and the VSO's observer is not a pass-to-pass law.
+pub fn convergence(
+    ctx: &Context,
+    data: &Dataset,
+    kinds: &[ControllerKind],
+    repeat: usize,
+) -> Result<ConvergenceCheck> {
+    let mut laws = Vec::with_capacity(kinds.len());
+    for &kind in kinds {
+        let r = match kind {
+            ControllerKind::Ilc => ilc_convergence(
+                ctx,
+                data,
+                repeat,
+                std::slice::from_ref(&ctx.controllers.ilc),
+            )?,
+            ControllerKind::Dlc => dlc_convergence(
+                ctx,
+                data,
+                repeat,
+                std::slice::from_ref(&ctx.controllers.dlc),
+            )?,
+            other => {
+                return Err(ExperimentError::Input(format!(
+                    "convergence: {} has no pass-to-pass learning (expected ilc or dlc)",
+                    other.name()
+                )))
+            }
+        };
+        let rho = r.spectral_radius[0];
+        laws.push(LawConvergence {
+            controller: kind.name().into(),
+            pass: r.pass,
+            zero_columns: r.zero_columns,
+            spectral_radius: rho,
+            converges: rho < 1.0,
+        });
+    }
+    Ok(ConvergenceCheck {
+        cut: data.name.clone(),
+        repeat,
+        laws,
     })
 }

@@ -56,6 +56,9 @@ enum Command {
     /// The fair tuning: grid search of ILC, DLC and VSO settings minimising the mean
     /// per-pass RMS on cut A only; prints the search and the best settings as TOML.
     Tune(tune::Args),
+    /// Whether the ILC's and the DLC's learning converge near their final feedforward:
+    /// ρ of each law's pass-to-pass matrix on the lifted closed loop (docs/control.md).
+    Convergence(convergence::Args),
     /// Table I over many seeded sites, soils and model mismatch, sharded
     /// (`--shard i/n`); `sweep merge` and `sweep summarize` (docs/sweeps.md).
     Sweep(sweep::Args),
@@ -82,6 +85,7 @@ fn run(cli: Cli) -> error::Result {
         Command::Live(a) => live::run(a),
         Command::Trench(a) => trench::run(a),
         Command::Tune(a) => tune::run(a),
+        Command::Convergence(a) => convergence::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Log { what } => log::run(what),
         Command::Identify(a) => identify::run(a),

@@ -375,6 +375,7 @@ const SUBCOMMANDS: &[&[&str]] = &[
     &["live"],
     &["trench"],
     &["tune"],
+    &["convergence"],
     &["reproduce"],
     &["inspect"],
     &["inspect", "soil"],

@@ -1,6 +1,7 @@
 //! One module per subcommand: its clap arguments and its `run`.
 
 pub mod bench;
+pub mod convergence;
 pub mod dataset;
 pub mod field;
 pub mod identify;

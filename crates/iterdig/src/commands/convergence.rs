@@ -1,0 +1,65 @@
+//! `iterdig convergence`: whether the ILC's and the DLC's learning converge near their
+//! final feedforward on a dataset, from the lifted closed loop (docs/control.md, "Where
+//! the ILC's gains stop converging", "How close the DLC comes to one-pass learning").
+
+use crate::error::{CliError, Result};
+use crate::output::{outln, print_json, SetupArgs};
+use iterdig_experiments::lifted::convergence;
+use iterdig_experiments::replay::DEFAULT_REPEAT;
+use iterdig_experiments::setup::parse_controllers;
+use iterdig_io::read_dataset;
+use std::path::PathBuf;
+
+/// Local convergence of the learning laws: ρ of each law's pass-to-pass matrix on the
+/// replay's closed loop, linearised around the feedforward its replay ends with.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Dataset file (cut_<NAME>.csv, docs/formats.md).
+    #[arg(long, value_name = "FILE")]
+    data: PathBuf,
+    /// Learning laws, comma-separated, from ilc, dlc.
+    #[arg(long, default_value = "ilc,dlc")]
+    controllers: String,
+    /// Extra passes (count, 0 to 1000) of the replays that set the operating points; the
+    /// last pass is the one linearised.
+    #[arg(long, default_value_t = DEFAULT_REPEAT, value_parser = crate::limits::count(0, crate::limits::MAX_REPEAT))]
+    repeat: usize,
+    #[command(flatten)]
+    setup: SetupArgs,
+    /// Print JSON {"cut","repeat","laws":[{"controller","pass","zero_columns",
+    /// "spectral_radius","converges"}]} instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> Result {
+    let ctx = a.setup.context()?;
+    let kinds = parse_controllers(&a.controllers)?;
+    let ds = read_dataset(&a.data).map_err(CliError::input)?;
+    let r = convergence(&ctx, &ds, &kinds, a.repeat)?;
+    if a.json {
+        return print_json(&r);
+    }
+    outln!(
+        "cut {}: each law's last pass ({} recorded + {} repeated) linearised around its final feedforward",
+        r.cut,
+        ds.passes.len(),
+        r.repeat
+    )?;
+    for l in &r.laws {
+        outln!(
+            "{}: rho = {:.4} ({}; {} of {} joint samples of the feedforward at a valve stop)",
+            l.controller,
+            l.spectral_radius,
+            if l.converges {
+                "< 1: the learning converges near it"
+            } else {
+                ">= 1: the learning does not converge near it"
+            },
+            l.zero_columns,
+            3 * ctx.reference.joints.len()
+        )?;
+    }
+    Ok(())
+}
