@@ -20,6 +20,7 @@ from ._iterdig import (
     ReplaySession,
     SimulationError,
     builtin_settings,
+    convergence,
     replay,
     table1,
 )
@@ -35,6 +36,7 @@ __all__ = [
     "ReplaySession",
     "SimulationError",
     "builtin_settings",
+    "convergence",
     "replay",
     "sweep",
     "table1",

@@ -175,6 +175,15 @@ def table1(
 ) -> list[dict[str, Any]]:
     """Table I; the `cuts` list of `iterdig table1 --json`."""
 
+def convergence(
+    dataset: Union[Dataset, _Path],
+    controllers: Optional[Sequence[str]] = None,
+    repeat: int = 4,
+    machine: Optional[Machine] = None,
+    settings: _Settings = None,
+) -> dict[str, Any]:
+    """Each learning law's ρ on the lifted loop; equal to `iterdig convergence --json`."""
+
 def builtin_settings() -> dict[str, Any]:
     """configs/controllers.toml as a dict."""
 

@@ -111,3 +111,14 @@ def test_python_controller_exception_propagates():
 
     with pytest.raises(ValueError, match="must return 3 valve commands"):
         iterdig.replay(DATA / "cut_A.csv", controllers=[Short()])
+
+
+def test_convergence_is_the_clis_json():
+    # Oracle: `iterdig convergence --json` on the same cut; the same library call, so
+    # the same bits (JSON floats round-trip exactly).
+    want = cli_json("convergence", "--data", str(DATA / "cut_A.csv"), "--controllers", "dlc", "--json")
+    got = iterdig.convergence(DATA / "cut_A.csv", controllers=["dlc"])
+    assert got == want
+    assert got["laws"][0]["converges"] is True and got["laws"][0]["spectral_radius"] < 0.1
+    with pytest.raises(ValueError, match="vso has no pass-to-pass learning"):
+        iterdig.convergence(DATA / "cut_A.csv", controllers=["vso"])

@@ -288,6 +288,16 @@ pub fn convergence(
     kinds: &[ControllerKind],
     repeat: usize,
 ) -> Result<ConvergenceCheck> {
+    // Every law checked before any work.
+    if let Some(other) = kinds
+        .iter()
+        .find(|k| !matches!(k, ControllerKind::Ilc | ControllerKind::Dlc))
+    {
+        return Err(ExperimentError::Input(format!(
+            "convergence: {} has no pass-to-pass learning (expected ilc or dlc)",
+            other.name()
+        )));
+    }
     let mut laws = Vec::with_capacity(kinds.len());
     for &kind in kinds {
         let r = match kind {
@@ -303,12 +313,7 @@ pub fn convergence(
                 repeat,
                 std::slice::from_ref(&ctx.controllers.dlc),
             )?,
-            other => {
-                return Err(ExperimentError::Input(format!(
-                    "convergence: {} has no pass-to-pass learning (expected ilc or dlc)",
-                    other.name()
-                )))
-            }
+            _ => unreachable!("checked above"),
         };
         let rho = r.spectral_radius[0];
         laws.push(LawConvergence {

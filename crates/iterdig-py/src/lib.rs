@@ -32,6 +32,7 @@ fn _iterdig(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<replay::ReplayResult>()?;
     m.add_function(wrap_pyfunction!(replay::replay_py, m)?)?;
     m.add_function(wrap_pyfunction!(replay::table1, m)?)?;
+    m.add_function(wrap_pyfunction!(replay::convergence, m)?)?;
     m.add_function(wrap_pyfunction!(replay::builtin_settings, m)?)?;
     m.add_function(wrap_pyfunction!(session::_rust_pass_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(session::_run_many, m)?)?;

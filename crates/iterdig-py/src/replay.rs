@@ -219,6 +219,36 @@ pub fn table1<'py>(
     v.get_item("cuts")
 }
 
+/// Whether the learning of ``controllers`` (names from ``"ilc"``, ``"dlc"``) converges
+/// near the feedforward its replay of ``dataset`` ends with: ρ of each law's
+/// pass-to-pass matrix on the lifted closed loop (docs/control.md). Returns the dict of
+/// ``iterdig convergence --json``: ``{"cut", "repeat", "laws": [{"controller", "pass",
+/// "zero_columns", "spectral_radius", "converges"}]}``. Releases the GIL; ≈ 13 s for
+/// both laws on 2 cores.
+#[pyfunction]
+#[pyo3(signature = (dataset, controllers = None, repeat = DEFAULT_REPEAT, machine = None, settings = None))]
+pub fn convergence<'py>(
+    py: Python<'py>,
+    dataset: &Bound<'py, PyAny>,
+    controllers: Option<Vec<String>>,
+    repeat: usize,
+    machine: Option<&Machine>,
+    settings: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let data = dataset_of(dataset)?;
+    let ctx = context(py, machine, settings)?;
+    let names = controllers.unwrap_or_else(|| vec!["ilc".into(), "dlc".into()]);
+    let kinds = iterdig_experiments::setup::parse_controllers(&names.join(","))
+        .map_err(experiment_error)?;
+    let text = py
+        .detach(|| -> Result<String, iterdig_experiments::ExperimentError> {
+            let r = iterdig_experiments::lifted::convergence(&ctx, &data, &kinds, repeat)?;
+            Ok(serde_json::to_string(&r).expect("the check serialises"))
+        })
+        .map_err(experiment_error)?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
 /// The shipped controller settings (``configs/controllers.toml``) as a dict: edit it
 /// and pass it as ``settings=`` to :func:`replay` or :func:`table1`.
 #[pyfunction]
