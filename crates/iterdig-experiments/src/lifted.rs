@@ -253,7 +253,7 @@ pub fn dlc_convergence(
     })
 }
 
-/// The local convergence of one learning law's shipped update (`convergence`).
+/// The local convergence of one learning law with the context's settings ([`convergence`]).
 #[derive(Clone, Debug, Serialize)]
 pub struct LawConvergence {
     /// `ilc` or `dlc`.
