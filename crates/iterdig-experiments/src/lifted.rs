@@ -184,40 +184,15 @@ pub fn ilc_convergence(
     settings: &[IlcSettings],
 ) -> Result<LearningConvergence> {
     let dt = ctx.reference.joints.dt;
-    for s in settings {
-        s.validate(dt).map_err(ExperimentError::input)?;
-    }
-    let (pass, u) = operating_point(ctx, ControllerKind::Ilc, data, repeat)?;
-    let t = lifted_plant(ctx, data, &u, pass, LIFT_EPS)?;
-    let spectral_radius = settings
-        .iter()
-        .map(|s| spectral_radius_by_growth(&ilc_pass_matrix(&t, s, dt), GROWTH_STEPS))
-        .collect();
-    Ok(LearningConvergence {
-        pass,
-        zero_columns: zero_columns(&t),
-        spectral_radius,
-    })
-}
-
-/// The operating point of a law's learning on `data`: the last pass of its replay
-/// with `repeat` repeated passes, and the feedforward it ends with.
-fn operating_point(
-    ctx: &Context,
-    kind: ControllerKind,
-    data: &Dataset,
-    repeat: usize,
-) -> Result<(usize, Vec<Joint3>)> {
-    let mut law = kind.build(ctx)?;
-    replay_controller(ctx, kind.name(), law.as_mut(), data, repeat)?;
-    Ok((data.passes.len() + repeat, law.feedforward().to_vec()))
-}
-
-/// Columns of a lifted plant that are all zero (a valve at a stop at that sample).
-fn zero_columns(t: &DMatrix<f64>) -> usize {
-    (0..t.ncols())
-        .filter(|&c| t.column(c).iter().all(|&v| v == 0.0))
-        .count()
+    law_convergence(
+        ctx,
+        data,
+        repeat,
+        ControllerKind::Ilc,
+        settings,
+        |s| s.validate(dt),
+        |lifted, s| ilc_pass_matrix(&lifted.readings, s, dt),
+    )
 }
 
 /// As [`ilc_convergence`] for the DLC: replays `data` with the context's DLC, lifts the
@@ -233,22 +208,51 @@ pub fn dlc_convergence(
     settings: &[DlcSettings],
 ) -> Result<LearningConvergence> {
     let dt = ctx.reference.joints.dt;
+    law_convergence(
+        ctx,
+        data,
+        repeat,
+        ControllerKind::Dlc,
+        settings,
+        |s| s.validate(dt),
+        |lifted, s| {
+            let j = lifted_inverse(ctx.model.as_ref(), &lifted.q, dt, &s.diff(), INVERSE_EPS);
+            dlc_pass_matrix(&lifted.sent, &j, &lifted.readings, s, dt)
+        },
+    )
+}
+
+/// The path both laws share: every settings checked (`validate`) before any work, the
+/// operating point (the last pass of the replay of `kind` with `repeat` repeated
+/// passes, and the feedforward it ends with), its lifted loop, and ρ of
+/// `matrix(loop, settings)` for each settings.
+fn law_convergence<S>(
+    ctx: &Context,
+    data: &Dataset,
+    repeat: usize,
+    kind: ControllerKind,
+    settings: &[S],
+    validate: impl Fn(&S) -> std::result::Result<(), iterdig_control::ControlError>,
+    matrix: impl Fn(&LiftedLoop, &S) -> DMatrix<f64>,
+) -> Result<LearningConvergence> {
     for s in settings {
-        s.validate(dt).map_err(ExperimentError::input)?;
+        validate(s).map_err(ExperimentError::input)?;
     }
-    let (pass, u) = operating_point(ctx, ControllerKind::Dlc, data, repeat)?;
-    let lifted = lifted_loop(ctx, data, &u, pass, LIFT_EPS)?;
+    let mut law = kind.build(ctx)?;
+    replay_controller(ctx, kind.name(), law.as_mut(), data, repeat)?;
+    let pass = data.passes.len() + repeat;
+    let lifted = lifted_loop(ctx, data, law.feedforward(), pass, LIFT_EPS)?;
     let t = &lifted.readings;
+    let zero_columns = (0..t.ncols())
+        .filter(|&c| t.column(c).iter().all(|&v| v == 0.0))
+        .count();
     let spectral_radius = settings
         .iter()
-        .map(|s| {
-            let j = lifted_inverse(ctx.model.as_ref(), &lifted.q, dt, &s.diff(), INVERSE_EPS);
-            spectral_radius_by_growth(&dlc_pass_matrix(&lifted.sent, &j, t, s, dt), GROWTH_STEPS)
-        })
+        .map(|s| spectral_radius_by_growth(&matrix(&lifted, s), GROWTH_STEPS))
         .collect();
     Ok(LearningConvergence {
         pass,
-        zero_columns: zero_columns(t),
+        zero_columns,
         spectral_radius,
     })
 }
