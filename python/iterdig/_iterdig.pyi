@@ -39,6 +39,10 @@ class Machine:
         self, q: _Joints, diff_half_width: int = 20, diff_order: int = 3, dt: Optional[float] = None
     ) -> _F64:
         """F·y of measured angles (N, 3) rad, differentiated as the DLC does."""
+    def lifted_inverse(
+        self, q: _Joints, diff_half_width: int = 20, diff_order: int = 3, dt: Optional[float] = None, eps: float = 1e-7
+    ) -> _F64:
+        """(3N, 3N) joint-major: the derivative of inverse_measured(q) with respect to q."""
     def disturbance(
         self,
         q_meas: _Joints,
@@ -143,6 +147,8 @@ class ReplaySession:
     def run_passes(self, jobs: Sequence[tuple[int, _Joints]]) -> list[PassResult]: ...
     def lifted_plant(self, k: int, u: _Joints, eps: float = 1e-6) -> _F64:
         """(3N, 3N) joint-major: d(encoder readings) = T @ du, ideal encoders."""
+    def lifted_loop(self, k: int, u: _Joints, eps: float = 1e-6) -> tuple[_F64, _F64, _F64]:
+        """(T, S, q): T, the same for the commands sent, the pass's ideal readings."""
 
 class ReplayResult:
     """Per-pass results of one controller in a replay."""

@@ -176,3 +176,30 @@ def test_lifted_plant_predicts_a_whole_pass_change(tmp_path):
     assert np.abs(fd - pred).max() < 1e-3 * np.abs(pred).max()
     with pytest.raises(ValueError, match="eps"):
         s.lifted_plant(k, u, eps=0.0)
+
+
+def test_the_lifted_pieces_give_the_dlcs_rho_in_numpy():
+    # Oracle: the Rust check (iterdig.convergence: power iteration) against numpy's
+    # eigenvalues of S - J @ T, built in Python from the session's lifted loop and the
+    # machine's lifted F·y around the feedforward a Python DLC ends with (equal, bit for
+    # bit, to the Rust DLC without its Q-filter: test_python_dlc_equals_rust_dlc).
+    # Measured: numpy 1.323144, Rust 1.323385 (1.8e-4 apart; the unfiltered DLC at its
+    # own final feedforward, 1.454 at the shipped DLC's); the bound is the power
+    # iteration's error, 2e-3 of ρ (iterdig-control/tests/lifted.rs).
+    m = iterdig.Machine.builtin()
+    s = iterdig.ReplaySession(iterdig.Dataset.read(DATA / "cut_A.csv"), machine=m)
+    u = s.u0
+    for k in range(s.passes):
+        r = s.run_pass(k, u)
+        u = s.u0 + (r.u_sent - m.inverse_measured(r.q_meas, DLC_HALF_WIDTH, DLC_ORDER))
+    T, S, q = s.lifted_loop(s.passes - 1, u)
+    assert T.shape == S.shape == (3 * s.samples, 3 * s.samples) and q.shape == (s.samples, 3)
+    assert np.array_equal(T, s.lifted_plant(s.passes - 1, u))
+    J = m.lifted_inverse(q, DLC_HALF_WIDTH, DLC_ORDER)
+    rho = np.abs(np.linalg.eigvals(S - J @ T)).max()
+    st = iterdig.builtin_settings()
+    st["dlc"]["q_filter_hz"] = None
+    want = iterdig.convergence(DATA / "cut_A.csv", controllers=["dlc"], settings=st)["laws"][0]["spectral_radius"]
+    assert abs(rho - want) < 2e-3 * want
+    with pytest.raises(ValueError, match="eps"):
+        m.lifted_inverse(q, eps=-1.0)

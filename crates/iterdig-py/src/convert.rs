@@ -58,6 +58,11 @@ pub fn points_to<'py>(py: Python<'py>, v: &[Point2]) -> Bound<'py, PyArray2<f64>
         .into_pyarray(py)
 }
 
+/// A matrix as a new 2-D float64 array of the same shape.
+pub fn matrix_to<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
+}
+
 /// A vector as a new 1-D float64 array.
 pub fn vec_to<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, v)

@@ -146,6 +146,35 @@ impl Machine {
         Ok(joints_to(py, &u))
     }
 
+    /// J: the lifted derivative of ``inverse_measured(q)`` with respect to the readings
+    /// ``q`` (N, 3), a (3N, 3N) array, joint-major (lift an (N, 3) array with
+    /// ``a.T.reshape(-1)``), by finite differences of step ``eps`` rad (in Rust, all
+    /// cores). With a session's ``lifted_loop`` it gives the DLC's pass-to-pass matrix
+    /// ``S - J @ T`` (before its filters; docs/control.md).
+    #[pyo3(signature = (q, diff_half_width = 20, diff_order = 3, dt = None, eps = iterdig_experiments::lifted::INVERSE_EPS))]
+    fn lifted_inverse<'py>(
+        &self,
+        py: Python<'py>,
+        q: JointArray<'py>,
+        diff_half_width: usize,
+        diff_order: usize,
+        dt: Option<f64>,
+        eps: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = joints_from(&q, "q")?;
+        let diff = self.diff(diff_half_width, diff_order)?;
+        let dt = check_dt(dt.unwrap_or_else(|| self.period()))?;
+        if !(eps.is_finite() && eps > 0.0) {
+            return Err(value_error(format!(
+                "eps = {eps}: expected a finite value > 0 (rad)"
+            )));
+        }
+        let m = self.model.clone();
+        let j = py
+            .detach(|| iterdig_experiments::lifted::lifted_inverse(m.as_ref(), &q, dt, &diff, eps));
+        Ok(crate::convert::matrix_to(py, &j))
+    }
+
     /// The disturbance of a recorded pass in command units, (11):
     /// ``u_sent − inverse_measured(q_meas)``, both (N, 3).
     #[pyo3(signature = (q_meas, u_sent, diff_half_width = 20, diff_order = 3, dt = None))]

@@ -19,7 +19,7 @@ use iterdig_experiments::{Context, ControllerSettings};
 use iterdig_model::Joint3;
 use iterdig_sim::pass::SimulatedPass;
 use iterdig_sim::MachineConfig;
-use numpy::{IntoPyArray, PyArray2};
+use numpy::PyArray2;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -230,10 +230,40 @@ impl ReplaySession {
                 iterdig_experiments::lifted::lifted_plant(&core.ctx, &core.data, &u, k + 1, eps)
             })
             .map_err(experiment_error)?;
-        Ok(
-            numpy::ndarray::Array2::from_shape_fn((t.nrows(), t.ncols()), |(i, j)| t[(i, j)])
-                .into_pyarray(py),
-        )
+        Ok(crate::convert::matrix_to(py, &t))
+    }
+
+    /// ``(T, S, q)``: ``lifted_plant``'s T, S the same for the commands sent (``u_sent``
+    /// of the pass; the identity but for the feedback's answer and the valve stops) and
+    /// ``q`` (N, 3) the ideal readings of the pass at ``u``. The DLC's pass-to-pass matrix
+    /// before its filters is ``S - J @ T`` with ``J = machine.lifted_inverse(q, ...)``.
+    #[pyo3(signature = (k, u, eps = iterdig_experiments::lifted::LIFT_EPS))]
+    #[allow(clippy::type_complexity)]
+    fn lifted_loop<'py>(
+        &self,
+        py: Python<'py>,
+        k: usize,
+        u: JointArray<'py>,
+        eps: f64,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+    )> {
+        self.core.check_k(k)?;
+        let u = joints_from(&u, "u")?;
+        self.core.check_u(&u)?;
+        let core = self.core.clone();
+        let l = py
+            .detach(move || {
+                iterdig_experiments::lifted::lifted_loop(&core.ctx, &core.data, &u, k + 1, eps)
+            })
+            .map_err(experiment_error)?;
+        Ok((
+            crate::convert::matrix_to(py, &l.readings),
+            crate::convert::matrix_to(py, &l.sent),
+            joints_to(py, &l.q),
+        ))
     }
 
     /// Runs several passes ``[(k, u), ...]`` in parallel in Rust (rayon, all cores);
