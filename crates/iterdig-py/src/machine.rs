@@ -40,6 +40,22 @@ impl Machine {
     }
 
     /// The DLC's differentiation settings, validated with the DLC's own messages.
+    /// A recorded motion's arguments checked: the readings `q` (named `what`), the
+    /// Savitzky–Golay settings and the sample period (default the machine's).
+    fn record(
+        &self,
+        q: &JointArray<'_>,
+        what: &str,
+        half_width: usize,
+        order: usize,
+        dt: Option<f64>,
+    ) -> PyResult<(Vec<iterdig_model::Joint3>, DiffSettings, f64)> {
+        let q = joints_from(q, what)?;
+        let diff = self.diff(half_width, order)?;
+        let dt = check_dt(dt.unwrap_or_else(|| self.period()))?;
+        Ok((q, diff, dt))
+    }
+
     fn diff(&self, half_width: usize, order: usize) -> PyResult<DiffSettings> {
         let s = DlcSettings {
             diff_half_width: half_width,
@@ -138,9 +154,7 @@ impl Machine {
         diff_order: usize,
         dt: Option<f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = joints_from(&q, "q")?;
-        let diff = self.diff(diff_half_width, diff_order)?;
-        let dt = check_dt(dt.unwrap_or_else(|| self.period()))?;
+        let (q, diff, dt) = self.record(&q, "q", diff_half_width, diff_order, dt)?;
         let m = self.model.clone();
         let u = py.detach(|| m.inverse(&recorded_motion(&q, dt, &diff)));
         Ok(joints_to(py, &u))
@@ -161,9 +175,7 @@ impl Machine {
         dt: Option<f64>,
         eps: f64,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = joints_from(&q, "q")?;
-        let diff = self.diff(diff_half_width, diff_order)?;
-        let dt = check_dt(dt.unwrap_or_else(|| self.period()))?;
+        let (q, diff, dt) = self.record(&q, "q", diff_half_width, diff_order, dt)?;
         if !(eps.is_finite() && eps > 0.0) {
             return Err(value_error(format!(
                 "eps = {eps}: expected a finite value > 0 (rad)"

@@ -113,6 +113,27 @@ pub struct ReplaySession {
     pub core: Arc<SessionCore>,
 }
 
+impl ReplaySession {
+    /// The lifted loop of pass `k` (0-based) around `u`, the inputs checked; in Rust
+    /// with the GIL released.
+    fn lifted(
+        &self,
+        py: Python<'_>,
+        k: usize,
+        u: &JointArray<'_>,
+        eps: f64,
+    ) -> PyResult<iterdig_experiments::lifted::LiftedLoop> {
+        self.core.check_k(k)?;
+        let u = joints_from(u, "u")?;
+        self.core.check_u(&u)?;
+        let core = self.core.clone();
+        py.detach(move || {
+            iterdig_experiments::lifted::lifted_loop(&core.ctx, &core.data, &u, k + 1, eps)
+        })
+        .map_err(experiment_error)
+    }
+}
+
 #[pymethods]
 impl ReplaySession {
     #[new]
@@ -221,16 +242,8 @@ impl ReplaySession {
         u: JointArray<'py>,
         eps: f64,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.core.check_k(k)?;
-        let u = joints_from(&u, "u")?;
-        self.core.check_u(&u)?;
-        let core = self.core.clone();
-        let t = py
-            .detach(move || {
-                iterdig_experiments::lifted::lifted_plant(&core.ctx, &core.data, &u, k + 1, eps)
-            })
-            .map_err(experiment_error)?;
-        Ok(crate::convert::matrix_to(py, &t))
+        let l = self.lifted(py, k, &u, eps)?;
+        Ok(crate::convert::matrix_to(py, &l.readings))
     }
 
     /// ``(T, S, q)``: ``lifted_plant``'s T, S the same for the commands sent (``u_sent``
@@ -250,15 +263,7 @@ impl ReplaySession {
         Bound<'py, PyArray2<f64>>,
         Bound<'py, PyArray2<f64>>,
     )> {
-        self.core.check_k(k)?;
-        let u = joints_from(&u, "u")?;
-        self.core.check_u(&u)?;
-        let core = self.core.clone();
-        let l = py
-            .detach(move || {
-                iterdig_experiments::lifted::lifted_loop(&core.ctx, &core.data, &u, k + 1, eps)
-            })
-            .map_err(experiment_error)?;
+        let l = self.lifted(py, k, &u, eps)?;
         Ok((
             crate::convert::matrix_to(py, &l.readings),
             crate::convert::matrix_to(py, &l.sent),
