@@ -79,11 +79,11 @@ pub fn lifted_loop(
     eps: f64,
 ) -> Result<LiftedLoop> {
     check_dataset(ctx, data)?;
+    check_step(eps)?;
     let n = ctx.reference.joints.len();
-    if u.len() != n || pass == 0 || !(eps.is_finite() && eps > 0.0) {
+    if u.len() != n || pass == 0 {
         return Err(ExperimentError::Input(format!(
-            "lifted_plant: u has {} samples (the reference {n}), pass {pass} (from 1), \
-             eps {eps} (> 0)",
+            "lifted_plant: u has {} samples (the reference {n}), pass {pass} (from 1)",
             u.len()
         )));
     }
@@ -105,26 +105,47 @@ pub fn lifted_loop(
         let mut v = u.to_vec();
         v[i][j] += eps;
         let (q, us) = run(v)?;
-        let diff = |a: &[Joint3], b: &[Joint3]| -> Vec<f64> {
-            (0..3 * n)
-                .map(|r| (a[r % n][r / n] - b[r % n][r / n]) / eps)
-                .collect()
-        };
-        Ok((diff(&q, &q0), diff(&us, &u0)))
+        Ok((
+            difference_column(&q, &q0, n, eps),
+            difference_column(&us, &u0, n, eps),
+        ))
     });
-    let mut readings = DMatrix::zeros(3 * n, 3 * n);
-    let mut sent = DMatrix::zeros(3 * n, 3 * n);
-    for (c, col) in cols.into_iter().enumerate() {
-        let (dq, du) = col?;
-        readings.set_column(c, &nalgebra::DVector::from_vec(dq));
-        sent.set_column(c, &nalgebra::DVector::from_vec(du));
-    }
+    let (dq, du): (Vec<_>, Vec<_>) = cols
+        .into_iter()
+        .collect::<Result<Vec<_>>>()?
+        .into_iter()
+        .unzip();
     q0.truncate(n);
     Ok(LiftedLoop {
-        readings,
-        sent,
+        readings: from_columns(dq),
+        sent: from_columns(du),
         q: q0,
     })
+}
+
+/// A finite-difference step must be finite and > 0.
+fn check_step(eps: f64) -> Result<()> {
+    if eps.is_finite() && eps > 0.0 {
+        Ok(())
+    } else {
+        Err(ExperimentError::Input(format!(
+            "eps = {eps}: expected a finite step > 0"
+        )))
+    }
+}
+
+/// (a − b)/eps over the first `n` samples of two per-sample records, joint-major
+/// (row j·N + i is joint j at sample i): one column of a lifted matrix.
+fn difference_column(a: &[Joint3], b: &[Joint3], n: usize, eps: f64) -> Vec<f64> {
+    (0..3 * n)
+        .map(|r| (a[r % n][r / n] - b[r % n][r / n]) / eps)
+        .collect()
+}
+
+/// The square matrix whose columns are `cols`, in order.
+fn from_columns(cols: Vec<Vec<f64>>) -> DMatrix<f64> {
+    let n = cols.len();
+    DMatrix::from_iterator(n, n, cols.into_iter().flatten())
 }
 
 /// J: the lifted derivative of the DLC's F·y (the inverse model along the record
@@ -136,7 +157,8 @@ pub fn lifted_inverse(
     dt: f64,
     diff: &DiffSettings,
     eps: f64,
-) -> DMatrix<f64> {
+) -> Result<DMatrix<f64>> {
+    check_step(eps)?;
     let n = q.len();
     let fy = |q: &[Joint3]| model.inverse(&recorded_motion(q, dt, diff));
     let base = fy(q);
@@ -144,16 +166,9 @@ pub fn lifted_inverse(
     let cols = crate::par::map(&columns, |&c| {
         let mut v = q.to_vec();
         v[c % n][c / n] += eps;
-        let f = fy(&v);
-        (0..3 * n)
-            .map(|r| (f[r % n][r / n] - base[r % n][r / n]) / eps)
-            .collect::<Vec<f64>>()
+        difference_column(&fy(&v), &base, n, eps)
     });
-    let mut m = DMatrix::zeros(3 * n, 3 * n);
-    for (c, col) in cols.into_iter().enumerate() {
-        m.set_column(c, &nalgebra::DVector::from_vec(col));
-    }
-    m
+    Ok(from_columns(cols))
 }
 
 /// Step of [`lifted_inverse`]'s finite differences, rad: F·y is smooth in the readings
@@ -191,7 +206,7 @@ pub fn ilc_convergence(
         ControllerKind::Ilc,
         settings,
         |s| s.validate(dt),
-        |lifted, s| ilc_pass_matrix(&lifted.readings, s, dt),
+        |lifted, s| Ok(ilc_pass_matrix(&lifted.readings, s, dt)),
     )
 }
 
@@ -216,8 +231,8 @@ pub fn dlc_convergence(
         settings,
         |s| s.validate(dt),
         |lifted, s| {
-            let j = lifted_inverse(ctx.model.as_ref(), &lifted.q, dt, &s.diff(), INVERSE_EPS);
-            dlc_pass_matrix(&lifted.sent, &j, &lifted.readings, s, dt)
+            let j = lifted_inverse(ctx.model.as_ref(), &lifted.q, dt, &s.diff(), INVERSE_EPS)?;
+            Ok(dlc_pass_matrix(&lifted.sent, &j, &lifted.readings, s, dt))
         },
     )
 }
@@ -233,7 +248,7 @@ fn law_convergence<S>(
     kind: ControllerKind,
     settings: &[S],
     validate: impl Fn(&S) -> std::result::Result<(), iterdig_control::ControlError>,
-    matrix: impl Fn(&LiftedLoop, &S) -> DMatrix<f64>,
+    matrix: impl Fn(&LiftedLoop, &S) -> Result<DMatrix<f64>>,
 ) -> Result<LearningConvergence> {
     for s in settings {
         validate(s).map_err(ExperimentError::input)?;
@@ -248,8 +263,13 @@ fn law_convergence<S>(
         .count();
     let spectral_radius = settings
         .iter()
-        .map(|s| spectral_radius_by_growth(&matrix(&lifted, s), GROWTH_STEPS))
-        .collect();
+        .map(|s| {
+            Ok(spectral_radius_by_growth(
+                &matrix(&lifted, s)?,
+                GROWTH_STEPS,
+            ))
+        })
+        .collect::<Result<_>>()?;
     Ok(LearningConvergence {
         pass,
         zero_columns,

@@ -39,7 +39,6 @@ impl Machine {
         1.0 / self.cfg.path.sample_rate_hz
     }
 
-    /// The DLC's differentiation settings, validated with the DLC's own messages.
     /// A recorded motion's arguments checked: the readings `q` (named `what`), the
     /// Savitzky–Golay settings and the sample period (default the machine's).
     fn record(
@@ -56,6 +55,7 @@ impl Machine {
         Ok((q, diff, dt))
     }
 
+    /// The DLC's differentiation settings, validated with the DLC's own messages.
     fn diff(&self, half_width: usize, order: usize) -> PyResult<DiffSettings> {
         let s = DlcSettings {
             diff_half_width: half_width,
@@ -176,14 +176,10 @@ impl Machine {
         eps: f64,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let (q, diff, dt) = self.record(&q, "q", diff_half_width, diff_order, dt)?;
-        if !(eps.is_finite() && eps > 0.0) {
-            return Err(value_error(format!(
-                "eps = {eps}: expected a finite value > 0 (rad)"
-            )));
-        }
         let m = self.model.clone();
         let j = py
-            .detach(|| iterdig_experiments::lifted::lifted_inverse(m.as_ref(), &q, dt, &diff, eps));
+            .detach(|| iterdig_experiments::lifted::lifted_inverse(m.as_ref(), &q, dt, &diff, eps))
+            .map_err(crate::errors::experiment_error)?;
         Ok(crate::convert::matrix_to(py, &j))
     }
 

@@ -148,18 +148,18 @@ impl ReplaySession {
             Some(m) => m.cfg.clone(),
             None => MachineConfig::builtin(),
         };
+        iterdig_experiments::limits::check_count(
+            "repeat",
+            repeat,
+            0,
+            iterdig_experiments::limits::MAX_REPEAT,
+        )
+        .map_err(experiment_error)?;
         let data = dataset.inner.clone();
         let core = py.detach(move || -> PyResult<SessionCore> {
             // The controller settings play no part in a session (the law is yours).
             let ctx = Context::new(cfg, ControllerSettings::builtin()).map_err(experiment_error)?;
             check_dataset(&ctx, &data).map_err(experiment_error)?;
-            iterdig_experiments::limits::check_count(
-                "repeat",
-                repeat,
-                0,
-                iterdig_experiments::limits::MAX_REPEAT,
-            )
-            .map_err(experiment_error)?;
             Ok(SessionCore {
                 passes: data.passes.len() + repeat,
                 ctx,
