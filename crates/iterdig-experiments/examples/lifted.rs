@@ -22,9 +22,7 @@ use iterdig_control::lifted::{ilc_pass_matrix, spectral_radius, spectral_radius_
 use iterdig_control::DlcSettings;
 use iterdig_control::{ControllerKind, IlcSettings};
 use iterdig_experiments::law::Law;
-use iterdig_experiments::lifted::{
-    dlc_convergence, ilc_convergence, lifted_plant, GROWTH_STEPS, LIFT_EPS,
-};
+use iterdig_experiments::lifted::{learning_convergence, lifted_plant, GROWTH_STEPS, LIFT_EPS};
 use iterdig_experiments::replay::{replay, replay_controller};
 use iterdig_experiments::sweep::perturb_machine_toml;
 use iterdig_experiments::Context;
@@ -97,7 +95,7 @@ fn main() -> Res<()> {
         let mut cfg = ctx.cfg.clone();
         cfg.sensors.seed = seed;
         let c = ctx.rebuilt(cfg, ctx.controllers.clone())?;
-        let r = ilc_convergence(&c, &data, REPEAT, &settings)?;
+        let r = learning_convergence(&c, &data, REPEAT, &settings)?;
         let rho: Vec<String> = r
             .spectral_radius
             .iter()
@@ -112,7 +110,7 @@ fn main() -> Res<()> {
         ..dlc.clone()
     };
     let both = [dlc.clone(), unfiltered];
-    let r = dlc_convergence(&ctx, &data, REPEAT, &both)?;
+    let r = learning_convergence(&ctx, &data, REPEAT, &both)?;
     println!(
         "DLC: rho {:.4} (shipped, {:?} Hz), {:.4} (no Q-filter)",
         r.spectral_radius[0], dlc.q_filter_hz, r.spectral_radius[1]
@@ -147,7 +145,7 @@ fn main() -> Res<()> {
     ] {
         let model = perturb_machine_toml(text, "configs/pc05.toml", &[(key.into(), f)])?;
         let c = Context::with_model(ctx.cfg.clone(), &model, ctx.controllers.clone())?;
-        let r = dlc_convergence(&c, &data, REPEAT, &both[..1])?;
+        let r = learning_convergence(&c, &data, REPEAT, &both[..1])?;
         println!("| {key} × {f} | {:.4} |", r.spectral_radius[0]);
     }
     Ok(())

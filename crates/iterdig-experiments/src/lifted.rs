@@ -30,6 +30,7 @@ use iterdig_model::signal::DiffSettings;
 use iterdig_model::{InverseModel, Joint3};
 use nalgebra::DMatrix;
 use serde::Serialize;
+use std::slice::from_ref;
 
 /// Step of the finite differences, in command units (of the [-1, 1] range). The
 /// closed loop is only piecewise smooth (valve stops, the orifices' switch of chamber
@@ -39,8 +40,7 @@ use serde::Serialize;
 /// value (1.2e-5 at 1e-7; docs/control.md, python/tests/test_session.py).
 pub const LIFT_EPS: f64 = 1e-6;
 
-/// Power-iteration steps of the spectral radius of [`ilc_convergence`] and
-/// [`dlc_convergence`].
+/// Power-iteration steps of the spectral radius of [`learning_convergence`].
 pub const GROWTH_STEPS: usize = 600;
 
 /// The replay's closed loop of one pass, lifted around a feedforward (module doc):
@@ -53,7 +53,7 @@ pub struct LiftedLoop {
     /// and the valve stops), 3N × 3N.
     pub sent: DMatrix<f64>,
     /// The readings of the pass at the feedforward itself (ideal encoders), N samples:
-    /// where [`dlc_convergence`] linearises F·y.
+    /// where the DLC's [`LiftedLaw::pass_matrix`] linearises F·y.
     pub q: Vec<Joint3>,
 }
 
@@ -176,7 +176,7 @@ pub fn lifted_inverse(
 pub const INVERSE_EPS: f64 = 1e-7;
 
 /// The local convergence of a learning law at several settings, around the context's
-/// law's last feedforward on `data` ([`ilc_convergence`], [`dlc_convergence`]).
+/// law's last feedforward on `data` ([`learning_convergence`]).
 #[derive(Clone, Debug, Serialize)]
 pub struct LearningConvergence {
     /// The pass linearised: the last one of the law's replay (M + repeat).
@@ -189,72 +189,65 @@ pub struct LearningConvergence {
     pub spectral_radius: Vec<f64>,
 }
 
-/// Replays `data` with the context's ILC (`repeat` repeated passes), linearises the
-/// last pass around its final feedforward ([`lifted_plant`]) and gives ρ(Q(I − L·T))
-/// for each of `settings` on that one T.
-pub fn ilc_convergence(
-    ctx: &Context,
-    data: &Dataset,
-    repeat: usize,
-    settings: &[IlcSettings],
-) -> Result<LearningConvergence> {
-    let dt = ctx.reference.joints.dt;
-    law_convergence(
-        ctx,
-        data,
-        repeat,
-        ControllerKind::Ilc,
-        settings,
-        |s| s.validate(dt),
-        |lifted, s| Ok(ilc_pass_matrix(&lifted.readings, s, dt)),
-    )
+/// A pass-to-pass learning law whose settings [`learning_convergence`] can check: the
+/// shipped PD-ILC ([`IlcSettings`]) and DLC ([`DlcSettings`]).
+pub trait LiftedLaw {
+    /// The law whose replay sets the operating point.
+    const KIND: ControllerKind;
+    /// The settings' own check at sample period `dt` (s), before any work.
+    fn validate(&self, dt: f64) -> std::result::Result<(), iterdig_control::ControlError>;
+    /// The law's pass-to-pass matrix on the lifted loop of its operating point.
+    fn pass_matrix(&self, ctx: &Context, lifted: &LiftedLoop, dt: f64) -> Result<DMatrix<f64>>;
 }
 
-/// As [`ilc_convergence`] for the DLC: replays `data` with the context's DLC, lifts the
-/// last pass around its final feedforward ([`lifted_loop`]) and F·y around that pass's
-/// readings ([`lifted_inverse`], per settings: J depends on the smoothing), and gives
-/// ρ(Q·A·(S − J·T)) ([`dlc_pass_matrix`]) for each of `settings`. F is the context's
-/// model machine, so a context with a wrong model ([`Context::with_model`]) measures
-/// what the mismatch does to the DLC's learning.
-pub fn dlc_convergence(
-    ctx: &Context,
-    data: &Dataset,
-    repeat: usize,
-    settings: &[DlcSettings],
-) -> Result<LearningConvergence> {
-    let dt = ctx.reference.joints.dt;
-    law_convergence(
-        ctx,
-        data,
-        repeat,
-        ControllerKind::Dlc,
-        settings,
-        |s| s.validate(dt),
-        |lifted, s| {
-            let j = lifted_inverse(ctx.model.as_ref(), &lifted.q, dt, &s.diff(), INVERSE_EPS)?;
-            Ok(dlc_pass_matrix(&lifted.sent, &j, &lifted.readings, s, dt))
-        },
-    )
-}
-
-/// The path both laws share: every settings checked (`validate`) before any work, the
-/// operating point (the last pass of the replay of `kind` with `repeat` repeated
-/// passes, and the feedforward it ends with), its lifted loop, and ρ of
-/// `matrix(loop, settings)` for each settings.
-fn law_convergence<S>(
-    ctx: &Context,
-    data: &Dataset,
-    repeat: usize,
-    kind: ControllerKind,
-    settings: &[S],
-    validate: impl Fn(&S) -> std::result::Result<(), iterdig_control::ControlError>,
-    matrix: impl Fn(&LiftedLoop, &S) -> Result<DMatrix<f64>>,
-) -> Result<LearningConvergence> {
-    for s in settings {
-        validate(s).map_err(ExperimentError::input)?;
+/// The PD-ILC: Q(I − L·T) ([`ilc_pass_matrix`]).
+impl LiftedLaw for IlcSettings {
+    const KIND: ControllerKind = ControllerKind::Ilc;
+    fn validate(&self, dt: f64) -> std::result::Result<(), iterdig_control::ControlError> {
+        IlcSettings::validate(self, dt)
     }
-    let mut law = kind.build(ctx)?;
-    replay_controller(ctx, kind.name(), law.as_mut(), data, repeat)?;
+    fn pass_matrix(&self, _: &Context, lifted: &LiftedLoop, dt: f64) -> Result<DMatrix<f64>> {
+        Ok(ilc_pass_matrix(&lifted.readings, self, dt))
+    }
+}
+
+/// The DLC: Q·A·(S − J·T) ([`dlc_pass_matrix`]), with J from F·y lifted around the
+/// pass's readings ([`lifted_inverse`], per settings: J depends on the smoothing). F is
+/// the context's model machine, so a context with a wrong model
+/// ([`Context::with_model`]) measures what the mismatch does to the DLC's learning.
+impl LiftedLaw for DlcSettings {
+    const KIND: ControllerKind = ControllerKind::Dlc;
+    fn validate(&self, dt: f64) -> std::result::Result<(), iterdig_control::ControlError> {
+        DlcSettings::validate(self, dt)
+    }
+    fn pass_matrix(&self, ctx: &Context, lifted: &LiftedLoop, dt: f64) -> Result<DMatrix<f64>> {
+        let j = lifted_inverse(ctx.model.as_ref(), &lifted.q, dt, &self.diff(), INVERSE_EPS)?;
+        Ok(dlc_pass_matrix(
+            &lifted.sent,
+            &j,
+            &lifted.readings,
+            self,
+            dt,
+        ))
+    }
+}
+
+/// Replays `data` with the context's law of kind `S::KIND` (`repeat` repeated passes),
+/// linearises the last pass around its final feedforward ([`lifted_loop`]) and gives ρ
+/// of the law's pass-to-pass matrix ([`LiftedLaw::pass_matrix`]) for each of
+/// `settings` on that one lifted loop. Every settings is checked before any work.
+pub fn learning_convergence<S: LiftedLaw>(
+    ctx: &Context,
+    data: &Dataset,
+    repeat: usize,
+    settings: &[S],
+) -> Result<LearningConvergence> {
+    let dt = ctx.reference.joints.dt;
+    for s in settings {
+        s.validate(dt).map_err(ExperimentError::input)?;
+    }
+    let mut law = S::KIND.build(ctx)?;
+    replay_controller(ctx, S::KIND.name(), law.as_mut(), data, repeat)?;
     let pass = data.passes.len() + repeat;
     let lifted = lifted_loop(ctx, data, law.feedforward(), pass, LIFT_EPS)?;
     let t = &lifted.readings;
@@ -264,10 +257,8 @@ fn law_convergence<S>(
     let spectral_radius = settings
         .iter()
         .map(|s| {
-            Ok(spectral_radius_by_growth(
-                &matrix(&lifted, s)?,
-                GROWTH_STEPS,
-            ))
+            let m = s.pass_matrix(ctx, &lifted, dt)?;
+            Ok(spectral_radius_by_growth(&m, GROWTH_STEPS))
         })
         .collect::<Result<_>>()?;
     Ok(LearningConvergence {
@@ -303,8 +294,8 @@ pub struct ConvergenceCheck {
     pub laws: Vec<LawConvergence>,
 }
 
-/// The context's ILC and/or DLC settings checked on `data` ([`ilc_convergence`],
-/// [`dlc_convergence`]); `kinds` may hold `Ilc` and `Dlc` only: `ct` does not learn
+/// The context's ILC and/or DLC settings checked on `data` ([`learning_convergence`]);
+/// `kinds` may hold `Ilc` and `Dlc` only: `ct` does not learn
 /// and the VSO's observer is not a pass-to-pass law.
 pub fn convergence(
     ctx: &Context,
@@ -325,18 +316,12 @@ pub fn convergence(
     let mut laws = Vec::with_capacity(kinds.len());
     for &kind in kinds {
         let r = match kind {
-            ControllerKind::Ilc => ilc_convergence(
-                ctx,
-                data,
-                repeat,
-                std::slice::from_ref(&ctx.controllers.ilc),
-            )?,
-            ControllerKind::Dlc => dlc_convergence(
-                ctx,
-                data,
-                repeat,
-                std::slice::from_ref(&ctx.controllers.dlc),
-            )?,
+            ControllerKind::Ilc => {
+                learning_convergence(ctx, data, repeat, from_ref(&ctx.controllers.ilc))?
+            }
+            ControllerKind::Dlc => {
+                learning_convergence(ctx, data, repeat, from_ref(&ctx.controllers.dlc))?
+            }
             _ => unreachable!("checked above"),
         };
         let rho = r.spectral_radius[0];

@@ -13,7 +13,7 @@ mod common;
 
 use common::paper_cuts;
 use iterdig_control::{ControllerKind, DlcSettings, IlcSettings};
-use iterdig_experiments::lifted::{dlc_convergence, ilc_convergence};
+use iterdig_experiments::lifted::learning_convergence;
 use iterdig_experiments::replay::replay;
 use iterdig_experiments::sweep::perturb_machine_toml;
 use iterdig_experiments::Context;
@@ -35,7 +35,7 @@ fn the_ilc_learns_where_its_lifted_matrix_contracts_and_fails_where_it_does_not(
         ..shipped.clone()
     };
     let settings = [shipped.clone(), at(4.8), at(6.4)];
-    let r = ilc_convergence(&ctx, &paper_cuts()[0], 4, &settings).unwrap();
+    let r = learning_convergence(&ctx, &paper_cuts()[0], 4, &settings).unwrap();
     let rho = &r.spectral_radius;
     println!("rho at D = 3.2, 4.8, 6.4: {rho:?}");
     assert!(
@@ -65,7 +65,7 @@ fn the_dlc_learns_in_about_one_pass_with_its_q_filter_and_not_without() {
         q_filter_hz: None,
         ..shipped.clone()
     };
-    let r = dlc_convergence(&ctx, data, 4, &[shipped.clone(), unfiltered.clone()]).unwrap();
+    let r = learning_convergence(&ctx, data, 4, &[shipped.clone(), unfiltered.clone()]).unwrap();
     let rho = &r.spectral_radius;
     println!("DLC rho, shipped and without its Q-filter: {rho:?}");
     assert!(rho[0] < 0.1, "{rho:?}");
@@ -97,7 +97,7 @@ fn the_dlc_learns_in_about_one_pass_with_its_q_filter_and_not_without() {
     )
     .unwrap();
     let c = Context::with_model(ctx.cfg.clone(), &model, ctx.controllers.clone()).unwrap();
-    let r = dlc_convergence(&c, data, 4, &[shipped]).unwrap();
+    let r = learning_convergence(&c, data, 4, &[shipped]).unwrap();
     println!("DLC rho with F's valve gain x 0.8: {:?}", r.spectral_radius);
     assert!(r.spectral_radius[0] > rho[0] && r.spectral_radius[0] < 0.5);
 }

@@ -50,14 +50,16 @@ pub const FIELD_LOG_REQUIRED: [&str; 8] = [
 /// Header of a terrain-profile file.
 pub const TERRAIN_HEADER: &str = "pass,x_m,z_m,state";
 
-// Column indices into FIELD_LOG_COLUMNS.
+// Column indices into FIELD_LOG_COLUMNS: pass, time, then groups of three joints
+// (q, qd, u) and of two axes (tip, soil force), each the first of its group.
 const PASS: usize = 0;
-const TIME: usize = 1;
-const Q: usize = 2;
-const QD: usize = 5;
-const U: usize = 8;
-const TIP: usize = 11;
-const SOIL: usize = 13;
+const TIME: usize = PASS + 1;
+const Q: usize = TIME + 1;
+const QD: usize = Q + 3;
+const U: usize = QD + 3;
+const TIP: usize = U + 3;
+const SOIL: usize = TIP + 2;
+const _: () = assert!(SOIL + 2 == FIELD_LOG_COLUMNS.len());
 /// Optional groups: (first column index, width).
 const GROUPS: [(usize, usize); 3] = [(QD, 3), (TIP, 2), (SOIL, 2)];
 
@@ -218,8 +220,8 @@ fn parse_field_log(mut csv: CsvFile) -> Result<FieldLog, IoError> {
 }
 
 /// Maps each known column to its position in the header.
-fn column_map(header: &[String]) -> Result<[Option<usize>; 15], String> {
-    let mut map = [None; 15];
+fn column_map(header: &[String]) -> Result<[Option<usize>; FIELD_LOG_COLUMNS.len()], String> {
+    let mut map = [None; FIELD_LOG_COLUMNS.len()];
     for (i, name) in header.iter().enumerate() {
         if let Some(k) = FIELD_LOG_COLUMNS.iter().position(|c| c == name) {
             if let Some(first) = map[k] {
@@ -336,12 +338,12 @@ pub fn write_field_log(path: impl AsRef<Path>, log: &FieldLog) -> Result<(), IoE
     let ([with_qd, with_tip, with_soil], rate) =
         validate_log(log).map_err(|r| IoError::invalid(path, r))?;
     let included = |k: usize| match k {
-        QD..=7 => with_qd,
-        TIP..=12 => with_tip,
-        SOIL..=14 => with_soil,
+        QD..U => with_qd,
+        TIP..SOIL => with_tip,
+        SOIL.. => with_soil,
         _ => true,
     };
-    let header: Vec<&str> = (0..15)
+    let header: Vec<&str> = (0..FIELD_LOG_COLUMNS.len())
         .filter(|&k| included(k))
         .map(|k| FIELD_LOG_COLUMNS[k])
         .collect();

@@ -132,25 +132,10 @@ impl MachineModel {
             return out;
         }
         let hy = &self.actuators.hydraulics;
-        let tau: Vec<Joint3> = (0..n)
-            .map(|i| rnea(&self.arm, &traj.q[i], &traj.qd[i], &traj.qdd[i]))
-            .collect();
         let h = traj.dt / INVERSE_SUBSTEPS as f64;
-        let lead = hy.valve_time_constant / (2.0 * traj.dt);
-        for j in 0..3 {
+        let demand = self.piston_demand(traj);
+        for (j, geo) in demand.iter().enumerate() {
             let c = &self.actuators.cylinders[j];
-            let sign = c.command_sign();
-            // Per sample: length, cylinder velocity, required piston force; then one
-            // more sample at rest after the pass (same length and force, no motion).
-            let mut geo: Vec<(f64, f64, f64)> = (0..n)
-                .map(|i| {
-                    let (l, arm) = c.length_and_arm(traj.q[i][j]);
-                    let xd = arm * traj.qd[i][j];
-                    (l, xd, tau[i][j] / arm + c.friction(xd))
-                })
-                .collect();
-            let (l_end, _, f_end) = geo[n - 1];
-            geo.push((l_end, 0.0, f_end));
             let (mut pa, mut pb) = c.hold_pressures(geo[0].2, hy);
             // Stage 1: the held spool opening x̄_i of every period [t_i, t_{i+1}],
             // i = 0..n−1 (the last period is the one at rest after the pass).
@@ -187,21 +172,56 @@ impl MachineModel {
                 (pa, pb) = step(x);
                 spool.push(x);
             }
-            // Stage 2: invert the spool lag at mid-period (closed valve outside the pass).
-            let at = |i: isize| -> f64 {
-                if i < 0 || i as usize >= n {
-                    0.0
-                } else {
-                    spool[i as usize]
-                }
-            };
-            for (i, o) in out.iter_mut().enumerate() {
-                let k = i as isize;
-                let u = at(k) + lead * (at(k + 1) - at(k - 1));
-                o[j] = sign * u.clamp(-1.0, 1.0);
-            }
+            self.invert_spool_lag(j, &spool, traj.dt, &mut out);
         }
         out
+    }
+
+    /// Stage 0 of [`MachineModel::dynamic_inverse`], per joint and sample of `traj`:
+    /// the cylinder length l, its velocity ẋ = (dl/dq)·q̇ and the piston force the
+    /// motion needs, F = τ/(dl/dq) + F_f(ẋ) with τ = rnea(q, q̇, q̈); then one more
+    /// entry at rest after the pass (the last length and force, ẋ = 0). SI units.
+    pub fn piston_demand(&self, traj: &JointTrajectory) -> [Vec<(f64, f64, f64)>; 3] {
+        let n = traj.len();
+        let tau: Vec<Joint3> = (0..n)
+            .map(|i| rnea(&self.arm, &traj.q[i], &traj.qd[i], &traj.qdd[i]))
+            .collect();
+        std::array::from_fn(|j| {
+            let c = &self.actuators.cylinders[j];
+            let mut geo: Vec<(f64, f64, f64)> = (0..n)
+                .map(|i| {
+                    let (l, arm) = c.length_and_arm(traj.q[i][j]);
+                    let xd = arm * traj.qd[i][j];
+                    (l, xd, tau[i][j] / arm + c.friction(xd))
+                })
+                .collect();
+            if let Some(&(l_end, _, f_end)) = geo.last() {
+                geo.push((l_end, 0.0, f_end));
+            }
+            geo
+        })
+    }
+
+    /// Stage 2 of [`MachineModel::dynamic_inverse`] for joint `j`: the spool lag
+    /// τ_v·ẋ_v = u − x_v inverted at mid-period, u_i = x̄_i + τ_v·(x̄_{i+1} − x̄_{i−1})/(2·dt),
+    /// with a closed valve (x̄ = 0) before the first and after the last held opening
+    /// `spool[i]`; written, with the cylinder's command sign and clamped to ±1, into
+    /// `out[i][j]` for every sample of `out`.
+    pub fn invert_spool_lag(&self, j: usize, spool: &[f64], dt: f64, out: &mut [Joint3]) {
+        let c = &self.actuators.cylinders[j];
+        let lead = self.actuators.hydraulics.valve_time_constant / (2.0 * dt);
+        let at = |i: isize| -> f64 {
+            if i < 0 {
+                0.0
+            } else {
+                spool.get(i as usize).copied().unwrap_or(0.0)
+            }
+        };
+        for (i, o) in out.iter_mut().enumerate() {
+            let k = i as isize;
+            let u = at(k) + lead * (at(k + 1) - at(k - 1));
+            o[j] = c.command_sign() * u.clamp(-1.0, 1.0);
+        }
     }
 }
 

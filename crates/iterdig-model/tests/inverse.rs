@@ -149,39 +149,26 @@ fn f_of_a_pose_held_at_rest_is_zero() {
     }
 }
 
-/// The dynamic inverse as first written (before the bracketed bisection and the
-/// precomputed substep terms of `MachineModel::dynamic_inverse`): every period's
+/// Stage 1 of the dynamic inverse as first written (before the bracketed bisection and
+/// the precomputed substep terms of `MachineModel::dynamic_inverse`): every period's
 /// opening by 40 plain bisection steps on [−1, 1], every substep's geometry recomputed.
+/// Stages 0 and 2 (the piston demand and the spool-lag lead) are the library's own,
+/// `piston_demand` and `invert_spool_lag`, which are not what this oracle checks.
 /// Kept as the oracle the fast version must match bit for bit.
 fn dynamic_inverse_oracle(m: &MachineModel, traj: &JointTrajectory) -> Vec<Joint3> {
     const SUBSTEPS: usize = 4;
-    let n = traj.len();
-    let mut out = vec![Joint3::zeros(); n];
-    if n == 0 {
+    let mut out = vec![Joint3::zeros(); traj.len()];
+    if traj.len() == 0 {
         return out;
     }
     let hy = &m.actuators.hydraulics;
-    let tau: Vec<Joint3> = (0..n)
-        .map(|i| rnea(&m.arm, &traj.q[i], &traj.qd[i], &traj.qdd[i]))
-        .collect();
     let h = traj.dt / SUBSTEPS as f64;
-    let lead = hy.valve_time_constant / (2.0 * traj.dt);
-    for j in 0..3 {
+    for (j, geo) in m.piston_demand(traj).iter().enumerate() {
         let c = &m.actuators.cylinders[j];
-        let mut geo: Vec<(f64, f64, f64)> = (0..n)
-            .map(|i| {
-                let (l, arm) = c.length_and_arm(traj.q[i][j]);
-                let xd = arm * traj.qd[i][j];
-                (l, xd, tau[i][j] / arm + c.friction(xd))
-            })
-            .collect();
-        let (l_end, _, f_end) = geo[n - 1];
-        geo.push((l_end, 0.0, f_end));
         let (mut pa, mut pb) = c.hold_pressures(geo[0].2, hy);
-        let mut spool = Vec::with_capacity(n);
-        for i in 0..n {
-            let (l0, v0, _) = geo[i];
-            let (l1, v1, f1) = geo[i + 1];
+        let mut spool = Vec::new();
+        for pair in geo.windows(2) {
+            let ((l0, v0, _), (l1, v1, f1)) = (pair[0], pair[1]);
             let step = |x: f64| {
                 let (mut a, mut b) = (pa, pb);
                 for k in 0..SUBSTEPS {
@@ -217,18 +204,7 @@ fn dynamic_inverse_oracle(m: &MachineModel, traj: &JointTrajectory) -> Vec<Joint
             (pa, pb) = step(x);
             spool.push(x);
         }
-        let at = |i: isize| -> f64 {
-            if i < 0 || i as usize >= n {
-                0.0
-            } else {
-                spool[i as usize]
-            }
-        };
-        for (i, o) in out.iter_mut().enumerate() {
-            let k = i as isize;
-            let u = at(k) + lead * (at(k + 1) - at(k - 1));
-            o[j] = c.command_sign() * u.clamp(-1.0, 1.0);
-        }
+        m.invert_spool_lag(j, &spool, traj.dt, &mut out);
     }
     out
 }
