@@ -3,6 +3,7 @@
 
 use crate::error::{CliError, Result};
 use iterdig_experiments::record::Records;
+use iterdig_experiments::replay::DEFAULT_REPEAT;
 use iterdig_experiments::setup::{
     load_config, load_settings, load_soil, Context, ControllerSettings,
 };
@@ -85,6 +86,16 @@ impl SetupArgs {
             }
         }
     }
+}
+
+/// `--repeat` of the commands that replay recorded passes (`replay`, `table1`,
+/// `convergence`).
+#[derive(clap::Args, Clone, Copy, Debug)]
+pub struct RepeatArgs {
+    /// Extra passes (count, 0 to 1000) repeating the last recorded disturbance
+    /// (asterisk passes).
+    #[arg(long, default_value_t = DEFAULT_REPEAT, value_parser = crate::limits::count(0, crate::limits::MAX_REPEAT))]
+    pub repeat: usize,
 }
 
 /// The options every trial command (`replay`, `live`, `trench`) shares: its machine

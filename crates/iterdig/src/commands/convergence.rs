@@ -3,9 +3,8 @@
 //! the ILC's gains stop converging", "How close the DLC comes to one-pass learning").
 
 use crate::error::{CliError, Result};
-use crate::output::{outln, print_json, SetupArgs};
+use crate::output::{outln, print_json, RepeatArgs, SetupArgs};
 use iterdig_experiments::lifted::convergence;
-use iterdig_experiments::replay::DEFAULT_REPEAT;
 use iterdig_experiments::setup::parse_controllers;
 use iterdig_io::read_dataset;
 use std::path::PathBuf;
@@ -13,6 +12,10 @@ use std::path::PathBuf;
 /// Local convergence of the learning laws: ρ of each law's pass-to-pass matrix on the
 /// replay's closed loop, linearised around the feedforward its replay ends with.
 #[derive(clap::Args)]
+#[command(mut_arg("repeat", |a| a.help(
+    "Extra passes (count, 0 to 1000) of the replays that set the operating points; \
+     the last pass is the one linearised"
+)))]
 pub struct Args {
     /// Dataset file (cut_<NAME>.csv, docs/formats.md).
     #[arg(long, value_name = "FILE")]
@@ -20,10 +23,8 @@ pub struct Args {
     /// Learning laws, comma-separated, from ilc, dlc.
     #[arg(long, default_value = "ilc,dlc")]
     controllers: String,
-    /// Extra passes (count, 0 to 1000) of the replays that set the operating points; the
-    /// last pass is the one linearised.
-    #[arg(long, default_value_t = DEFAULT_REPEAT, value_parser = crate::limits::count(0, crate::limits::MAX_REPEAT))]
-    repeat: usize,
+    #[command(flatten)]
+    repeat: RepeatArgs,
     #[command(flatten)]
     setup: SetupArgs,
     /// Print JSON {"cut","repeat","laws":[{"controller","pass","zero_columns",
@@ -37,7 +38,7 @@ pub fn run(a: Args) -> Result {
     let ctx = a.setup.context()?;
     let kinds = parse_controllers(&a.controllers)?;
     let ds = read_dataset(&a.data).map_err(CliError::input)?;
-    let r = convergence(&ctx, &ds, &kinds, a.repeat)?;
+    let r = convergence(&ctx, &ds, &kinds, a.repeat.repeat)?;
     if a.json {
         return print_json(&r);
     }

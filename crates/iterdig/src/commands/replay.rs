@@ -2,8 +2,8 @@
 
 use crate::error::{CliError, Result};
 use crate::mcap_out::{self, McapRun};
-use crate::output::{out, outln, print_json, TrialArgs};
-use iterdig_experiments::replay::{replay_all_with, DEFAULT_REPEAT};
+use crate::output::{out, outln, print_json, RepeatArgs, TrialArgs};
+use iterdig_experiments::replay::replay_all_with;
 use iterdig_experiments::setup::parse_controllers;
 use iterdig_experiments::NoProgress;
 use iterdig_io::read_dataset;
@@ -27,10 +27,8 @@ pub struct Args {
     /// Controllers, comma-separated, from ct, ilc, dlc, vso.
     #[arg(long, default_value = "ct,ilc,dlc,vso")]
     controllers: String,
-    /// Extra passes (count, 0 to 1000) repeating the last recorded disturbance
-    /// (asterisk passes).
-    #[arg(long, default_value_t = DEFAULT_REPEAT, value_parser = crate::limits::count(0, crate::limits::MAX_REPEAT))]
-    repeat: usize,
+    #[command(flatten)]
+    repeat: RepeatArgs,
     #[command(flatten)]
     trial: TrialArgs,
 }
@@ -46,7 +44,7 @@ pub fn run(a: Args) -> Result {
         &ctx,
         std::slice::from_ref(&ds),
         &kinds,
-        a.repeat,
+        a.repeat.repeat,
         a.trial.records(),
         &NoProgress,
     )?
