@@ -179,8 +179,8 @@ def test_lifted_plant_predicts_a_whole_pass_change(tmp_path):
 
 
 def test_the_lifted_pieces_give_the_dlcs_rho_in_numpy():
-    # Oracle: the Rust check (iterdig.convergence: power iteration) against numpy's
-    # eigenvalues of S - J @ T, built in Python from the session's lifted loop and the
+    # Oracle: the Rust check (iterdig.convergence: power iterations) against numpy's
+    # eigenvalues and largest singular value of S - J @ T, built in Python from the session's lifted loop and the
     # machine's lifted F·y around the feedforward a Python DLC ends with (equal, bit for
     # bit, to the Rust DLC without its Q-filter: test_python_dlc_equals_rust_dlc).
     # Measured: numpy 1.323144, Rust 1.323385 (1.8e-4 apart; the unfiltered DLC at its
@@ -196,10 +196,16 @@ def test_the_lifted_pieces_give_the_dlcs_rho_in_numpy():
     assert T.shape == S.shape == (3 * s.samples, 3 * s.samples) and q.shape == (s.samples, 3)
     assert np.array_equal(T, s.lifted_plant(s.passes - 1, u))
     J = m.lifted_inverse(q, DLC_HALF_WIDTH, DLC_ORDER)
-    rho = np.abs(np.linalg.eigvals(S - J @ T)).max()
+    M = S - J @ T
+    rho = np.abs(np.linalg.eigvals(M)).max()
+    sigma = np.linalg.norm(M, 2)
     st = iterdig.builtin_settings()
     st["dlc"]["q_filter_hz"] = None
-    want = iterdig.convergence(DATA / "cut_A.csv", controllers=["dlc"], settings=st)["laws"][0]["spectral_radius"]
-    assert abs(rho - want) < 2e-3 * want
+    law = iterdig.convergence(DATA / "cut_A.csv", controllers=["dlc"], settings=st)["laws"][0]
+    assert abs(rho - law["spectral_radius"]) < 2e-3 * law["spectral_radius"]
+    # The largest singular value (LAPACK's SVD against Rust's power method on MᵀM).
+    # Measured: 4.978465 in both, 5.4e-16 apart (relative); bound 1e-9.
+    assert abs(sigma - law["max_singular_value"]) < 1e-9 * sigma, (sigma, law["max_singular_value"])
+    assert not law["monotone"] and sigma > 1
     with pytest.raises(ValueError, match="eps"):
         m.lifted_inverse(q, eps=-1.0)

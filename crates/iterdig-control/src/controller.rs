@@ -254,6 +254,26 @@ impl Core {
 }
 
 /// Error naming the first non-finite sample of `u`, if any.
+/// F·r + `learned` of a law resumed from a learned command: one per sample of the
+/// reference, finite (pass 0 in the error: before any pass of this session).
+pub(crate) fn resumed(
+    controller: &'static str,
+    u_ff: &[Joint3],
+    learned: &[Joint3],
+) -> Result<Vec<Joint3>, ControlError> {
+    if learned.len() != u_ff.len() {
+        return Err(ControlError::LengthMismatch {
+            controller,
+            pass: 0,
+            field: "learned",
+            got: learned.len(),
+            expected: u_ff.len(),
+        });
+    }
+    check_finite(controller, 0, learned)?;
+    Ok(u_ff.iter().zip(learned).map(|(a, b)| a + b).collect())
+}
+
 pub(crate) fn check_finite(
     controller: &'static str,
     pass: usize,

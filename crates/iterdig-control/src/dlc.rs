@@ -9,7 +9,7 @@
 //! u_1 = 0. With F = G⁻¹ the error obeys (10): e_{k+1} = −T(d_{k+1} − d_k).
 
 use crate::controller::{
-    check_finite, column, feedforward_plus_feedback, Controller, Core, PassRecord,
+    check_finite, column, feedforward_plus_feedback, resumed, Controller, Core, PassRecord,
 };
 use crate::feedback::FeedbackSettings;
 use crate::ControlError;
@@ -230,6 +230,15 @@ impl DlcController {
     /// Learned disturbance-compensation command u_k (≈ −d of the last pass).
     pub fn learned(&self) -> &[Joint3] {
         &self.learned
+    }
+
+    /// The law resumed from a learned command u_k (one per sample, e.g. the
+    /// [`DlcController::learned`] of an earlier session on the same reference): the
+    /// next pass sends F·r + `learned`.
+    pub fn with_learned(mut self, learned: &[Joint3]) -> Result<Self, ControlError> {
+        self.total = resumed(Self::NAME, &self.core.u_ff, learned)?;
+        self.learned = learned.to_vec();
+        Ok(self)
     }
 
     /// The settings in use.

@@ -5,14 +5,15 @@ use thiserror::Error;
 /// Everything that can go wrong when building a controller or learning between passes.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ControlError {
-    /// A pass record does not have as many samples as the reference.
+    /// A pass record (or a learned command given to `with_learned`) does not have as
+    /// many samples as the reference.
     #[error(
         "{controller}: pass {pass}: `{field}` has {got} samples but the reference has {expected}"
     )]
     LengthMismatch {
         /// Controller name (`ct`, `ilc`, `dlc`, `vso`).
         controller: &'static str,
-        /// Pass number (from 1).
+        /// Pass number (from 1; 0 for a learned command given before any pass).
         pass: usize,
         /// Which record field (`q_meas`, `u_sent`, `feedforward`, ...).
         field: &'static str,
@@ -33,14 +34,15 @@ pub enum ControlError {
         /// Reference dt, s.
         expected: f64,
     },
-    /// Learning produced a NaN or infinite command; the previous feedforward is kept.
+    /// Learning produced (or `with_learned` was given) a NaN or infinite command; the
+    /// previous feedforward is kept.
     #[error(
         "{controller}: pass {pass}: non-finite learned command {value} at joint {joint} ({joint_name}), sample {sample}"
     )]
     NonFiniteCommand {
         /// Controller name.
         controller: &'static str,
-        /// Pass number whose record was being learned from.
+        /// Pass number whose record was being learned from (0: given to `with_learned`).
         pass: usize,
         /// Joint index 0..3.
         joint: usize,

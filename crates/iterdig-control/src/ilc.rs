@@ -8,7 +8,8 @@
 //! Pass 1 uses u_1 = F·r. The command is u = clamp(u_k + C(e)).
 
 use crate::controller::{
-    check_finite, feedforward_plus_feedback, new_from_inverse_model, Controller, Core, PassRecord,
+    check_finite, feedforward_plus_feedback, new_from_inverse_model, resumed, Controller, Core,
+    PassRecord,
 };
 use crate::feedback::{check_below_nyquist, check_nonneg, FeedbackSettings};
 use crate::ControlError;
@@ -145,6 +146,14 @@ impl IlcController {
             core,
             settings: settings.clone(),
         })
+    }
+
+    /// The law resumed from a learned part u_k − F·r (one per sample, e.g. the
+    /// [`IlcController::learned`] of an earlier session on the same reference): the
+    /// next pass sends F·r + `learned` and learns from there.
+    pub fn with_learned(mut self, learned: &[Joint3]) -> Result<Self, ControlError> {
+        self.u = resumed(Self::NAME, &self.core.u_ff, learned)?;
+        Ok(self)
     }
 
     /// The settings in use.

@@ -12,7 +12,7 @@
 //! I − T·L = 0 (10).
 
 use crate::ilc::pd_learning_increment;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 #[cfg(feature = "serde")]
 use serde::Serialize;
 
@@ -235,8 +235,7 @@ pub fn spectral_radius_by_growth(m: &DMatrix<f64>, steps: usize) -> f64 {
     if n == 0 {
         return 0.0;
     }
-    let mut x = nalgebra::DVector::from_fn(n, |i, _| ((i * 7919) % 1000) as f64 / 1000.0 - 0.4995);
-    x /= x.norm();
+    let mut x = start_vector(n);
     let tail = steps / 3;
     let mut log_sum = 0.0;
     for k in 0..steps {
@@ -251,6 +250,64 @@ pub fn spectral_radius_by_growth(m: &DMatrix<f64>, steps: usize) -> f64 {
         x /= norm;
     }
     (log_sum / tail as f64).exp()
+}
+
+/// The power methods' start: a dense, irregular unit vector of length n ≥ 1, unlikely
+/// to be orthogonal to the dominant mode of a matrix from this module.
+fn start_vector(n: usize) -> DVector<f64> {
+    let x = DVector::from_fn(n, |i, _| ((i * 7919) % 1000) as f64 / 1000.0 - 0.4995);
+    let norm = x.norm();
+    x / norm
+}
+
+/// The largest singular triplet of M: σ̄ = ‖M‖₂ with its right and left singular
+/// vectors, M·v = σ̄·u (unit vectors).
+#[derive(Clone, Debug)]
+pub struct SingularTriplet {
+    /// σ̄, the largest factor by which M stretches a vector in the 2-norm.
+    pub value: f64,
+    /// v: the input direction stretched most.
+    pub right: DVector<f64>,
+    /// u = M·v/σ̄: where it goes.
+    pub left: DVector<f64>,
+}
+
+/// σ̄(M) = ‖M‖₂ with its singular vectors by the power method on MᵀM (Golub and Van
+/// Loan, *Matrix Computations*, 4th ed., 2013, §8.2.1), `steps` products with M and
+/// Mᵀ each from the fixed start vector of [`spectral_radius_by_growth`]; for matrices
+/// too large for [`check_convergence`]'s SVD. MᵀM is symmetric and positive
+/// semidefinite, so ‖M·v‖ rises towards σ̄ at every step and the error falls as
+/// (σ₂/σ̄)^(2·steps); σ̄ < 1 is the monotone convergence of a learning law in the
+/// 2-norm (Bristow, Tharayil and Alleyne 2006), ρ < 1 only the asymptotic one.
+pub fn largest_singular_triplet(m: &DMatrix<f64>, steps: usize) -> SingularTriplet {
+    assert!(steps >= 1, "at least one step");
+    if m.is_empty() {
+        let (right, left) = (DVector::zeros(m.ncols()), DVector::zeros(m.nrows()));
+        return SingularTriplet {
+            value: 0.0,
+            right,
+            left,
+        };
+    }
+    let mut v = start_vector(m.ncols());
+    let mut mv = m * &v;
+    for _ in 1..steps {
+        let w = m.tr_mul(&mv);
+        let norm = w.norm();
+        if norm == 0.0 || !norm.is_finite() {
+            break;
+        }
+        v = w / norm;
+        mv = m * &v;
+    }
+    // ‖M·v‖ for a unit v: a lower bound of σ̄ at every step.
+    let value = mv.norm();
+    let left = if value > 0.0 { &mv / value } else { mv };
+    SingularTriplet {
+        value,
+        right: v,
+        left,
+    }
 }
 
 /// The pass-to-pass matrix of the DLC (8) around a feedforward u*: the DLC learns

@@ -443,3 +443,68 @@ fn the_lifted_pass_matrix_is_the_ilc_controllers_own_update() {
     // The Q-filter really acts (the check is not the identity's).
     assert!((dev(&u3) - dev(&u2)).amax() > 1e-3 * scale);
 }
+
+#[test]
+fn a_resumed_law_continues_where_the_learning_stopped() {
+    // Oracle: the same law learning without a break. An ILC and a DLC learn 3 passes; a
+    // fresh one resumed from their `learned()` sends the same commands on pass 4 and
+    // learns the same feedforward from it, bit for bit.
+    let (r, d) = loaded_reference(300);
+    let fb = FeedbackSettings::default();
+    let s = IlcSettings::default();
+    let mut ilc = IlcController::new(&r, &MODEL, &fb, &s).unwrap();
+    let mut dlc = default_dlc(&r);
+    for k in 1..=3 {
+        run_pass(&mut ilc, MODEL, &r, &d, k);
+        run_pass(&mut dlc, MODEL, &r, &d, k);
+    }
+    let mut ilc2 = IlcController::new(&r, &MODEL, &fb, &s)
+        .unwrap()
+        .with_learned(&ilc.learned())
+        .unwrap();
+    let mut dlc2 = default_dlc(&r).with_learned(dlc.learned()).unwrap();
+    let bits = |u: &[Joint3]| -> Vec<u64> {
+        u.iter()
+            .flat_map(|v| v.iter().map(|x| x.to_bits()))
+            .collect()
+    };
+    assert_eq!(bits(ilc2.feedforward()), bits(ilc.feedforward()));
+    assert_eq!(bits(dlc2.feedforward()), bits(dlc.feedforward()));
+    let pairs: [(&mut dyn Controller, &mut dyn Controller); 2] =
+        [(&mut ilc, &mut ilc2), (&mut dlc, &mut dlc2)];
+    for (a, b) in pairs {
+        let (ea, eb) = (run_pass(a, MODEL, &r, &d, 4), run_pass(b, MODEL, &r, &d, 4));
+        assert_eq!(bits(&ea), bits(&eb), "{}: pass 4's errors", a.name());
+        assert_eq!(
+            bits(a.feedforward()),
+            bits(b.feedforward()),
+            "{}: learned from pass 4",
+            a.name()
+        );
+    }
+    // A learned command of the wrong length, or not finite, is refused by name.
+    let short = vec![Joint3::zeros(); r.len() - 1];
+    let err = default_dlc(&r).with_learned(&short).unwrap_err();
+    assert!(
+        matches!(err, ControlError::LengthMismatch { field: "learned", got, .. } if got == r.len() - 1),
+        "{err}"
+    );
+    let mut nan = vec![Joint3::zeros(); r.len()];
+    nan[7][2] = f64::NAN;
+    let err = IlcController::new(&r, &MODEL, &fb, &s)
+        .unwrap()
+        .with_learned(&nan)
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            ControlError::NonFiniteCommand {
+                controller: "ilc",
+                joint: 2,
+                sample: 7,
+                ..
+            }
+        ),
+        "{err}"
+    );
+}

@@ -326,3 +326,69 @@ fn the_growth_estimate_of_rho_agrees_with_the_schur_form() {
     let est = spectral_radius_by_growth(&m, 3000);
     assert!((est - 0.9).abs() < 2e-3 * 0.9, "{est}");
 }
+
+#[test]
+fn the_power_method_gives_the_largest_singular_triplet_of_the_svd() {
+    // Oracle: nalgebra's SVD. The dense non-symmetric matrix of the growth test, the
+    // classic stable-but-not-monotone example (σ̄ = 38.3 at ρ = 0.5) and a matrix with
+    // σ₂/σ̄ = 0.95 (slow: the error falls as 0.95^(2·steps)).
+    let n = 40;
+    let dense = DMatrix::from_fn(n, n, |i, j| (((i * 31 + j * 17) % 23) as f64 - 11.0) / 60.0);
+    let q = DMatrix::from_fn(n, n, |i, j| {
+        ((i * 5 + j * 11) % 7) as f64 - 3.0 + if i == j { 9.0 } else { 0.0 }
+    })
+    .qr()
+    .q();
+    let close = &q
+        * DMatrix::from_diagonal(&DVector::from_fn(n, |i, _| 2.0 * 0.95f64.powi(i as i32)))
+        * q.transpose();
+    for (name, m, steps) in [
+        ("dense", dense, 1000),
+        ("classic", classic(), 200),
+        ("close", close, 400),
+    ] {
+        let svd = m.clone().svd(true, true);
+        let exact = svd.singular_values.max();
+        let t = largest_singular_triplet(&m, steps);
+        let mut sv: Vec<f64> = svd.singular_values.iter().copied().collect();
+        sv.sort_by(|a, b| b.total_cmp(a));
+        eprintln!(
+            "{name}: sigma2/sigma1 {:.4}, rel error {:e}, |M^T u - s v| {:e}",
+            sv[1] / sv[0],
+            (exact - t.value) / exact,
+            (m.tr_mul(&t.left) - &t.right * t.value).norm() / exact
+        );
+        // Measured relative errors 8.9e-16 / 3.7e-16 / 1.8e-15 (σ₂/σ̄ = 0.987, 0.603,
+        // 0.950); the dense one at 200 steps is 4.9e-6 off, as (σ₂/σ̄)^(2·steps) says.
+        // ‖M·v‖ is a lower bound of σ̄ by construction.
+        assert!(
+            t.value <= exact * (1.0 + 1e-14),
+            "{name}: {} > {exact}",
+            t.value
+        );
+        assert!(
+            exact - t.value < 1e-12 * exact,
+            "{name}: {} vs {exact}",
+            t.value
+        );
+        assert!((t.right.norm() - 1.0).abs() < 1e-12 && (t.left.norm() - 1.0).abs() < 1e-12);
+        assert!(
+            (&m * &t.right - &t.left * t.value).norm() < 1e-12 * exact,
+            "{name}: M v = σ u"
+        );
+        // Measured ≤ 2.7e-13 of σ̄ (dense).
+        assert!(
+            (m.tr_mul(&t.left) - &t.right * t.value).norm() < 1e-10 * exact,
+            "{name}: Mᵀ u = σ v"
+        );
+    }
+    assert!((largest_singular_triplet(&classic(), 200).value - 38.3).abs() < 0.05);
+    assert_eq!(
+        largest_singular_triplet(&DMatrix::zeros(0, 0), 5).value,
+        0.0
+    );
+    assert_eq!(
+        largest_singular_triplet(&DMatrix::zeros(3, 3), 5).value,
+        0.0
+    );
+}

@@ -10,19 +10,25 @@
 //! the shipped ILC's last feedforward, against the replay of cut A at the same gains.
 //!
 //! Prints, for D = 0.8 … 6.4 (P = 2, 0.25 Hz, as shipped otherwise): ρ of the whole
-//! 3N × 3N matrix (power iteration), ρ of each joint's diagonal block (Schur), and the
-//! replay's mean RMS over its 12 passes (the tuning's score), and ρ with ε / 10. Then
-//! ρ at encoder-noise seeds 2 and 3 (another operating point u*).
+//! 3N × 3N matrix (power iteration), ρ of each joint's diagonal block (Schur), ρ with
+//! ε / 10, the largest singular value σ̄ (with ε / 10) and the replay's mean RMS over
+//! its 12 passes (the tuning's score). Then ρ and σ̄ at encoder-noise seeds 2 and 3
+//! (another operating point u*).
 //!
 //! **DLC.** ρ(Q·A·(S − J·T)) of the shipped DLC and of the DLC without its Q-filter
-//! (the law as printed), the replay of both over 68 passes, then the shipped DLC's ρ
-//! when F comes from a machine whose valve gain, bulk modulus or boom mass is off.
+//! (the law as printed) with their σ̄, the replay of both over 68 passes, then the
+//! shipped DLC's ρ and σ̄ when F comes from a machine whose valve gain, bulk modulus or
+//! boom mass is off.
 
-use iterdig_control::lifted::{ilc_pass_matrix, spectral_radius, spectral_radius_by_growth};
+use iterdig_control::lifted::{
+    ilc_pass_matrix, largest_singular_triplet, spectral_radius, spectral_radius_by_growth,
+};
 use iterdig_control::DlcSettings;
 use iterdig_control::{ControllerKind, IlcSettings};
 use iterdig_experiments::law::Law;
-use iterdig_experiments::lifted::{learning_convergence, lifted_plant, GROWTH_STEPS, LIFT_EPS};
+use iterdig_experiments::lifted::{
+    learning_convergence, lifted_plant, GROWTH_STEPS, LIFT_EPS, SINGULAR_STEPS,
+};
 use iterdig_experiments::replay::{replay, replay_controller};
 use iterdig_experiments::sweep::perturb_machine_toml;
 use iterdig_experiments::Context;
@@ -61,13 +67,16 @@ fn main() -> Res<()> {
         t.amax()
     );
 
-    println!("| D (cmd·s/rad) | rho, 3 joints | rho per joint (boom, stick, bucket) | rho at eps/10 | replay mean RMS (cm) |");
-    println!("|---|---|---|---|---|");
+    println!("| D (cmd·s/rad) | rho, 3 joints | rho per joint (boom, stick, bucket) | rho at eps/10 | largest singular value (at eps/10) | replay mean RMS (cm) |");
+    println!("|---|---|---|---|---|---|");
     for d in D {
         let s = at(d);
         let m = ilc_pass_matrix(&t, &s, dt);
         let rho = spectral_radius_by_growth(&m, GROWTH_STEPS);
-        let rho_tenth = spectral_radius_by_growth(&ilc_pass_matrix(&t_tenth, &s, dt), GROWTH_STEPS);
+        let m_tenth = ilc_pass_matrix(&t_tenth, &s, dt);
+        let rho_tenth = spectral_radius_by_growth(&m_tenth, GROWTH_STEPS);
+        let sigma = largest_singular_triplet(&m, SINGULAR_STEPS).value;
+        let sigma_tenth = largest_singular_triplet(&m_tenth, SINGULAR_STEPS).value;
         let per: Vec<String> = (0..3)
             .map(|j| {
                 let block = m.view((j * n, j * n), (n, n)).into_owned();
@@ -85,7 +94,7 @@ fn main() -> Res<()> {
             Err(e) => format!("failed: {e}"),
         };
         println!(
-            "| {d} | {rho:.4} | {} | {rho_tenth:.4} | {score} |",
+            "| {d} | {rho:.4} | {} | {rho_tenth:.4} | {sigma:.4} ({sigma_tenth:.4}) | {score} |",
             per.join(", ")
         );
     }
@@ -96,12 +105,17 @@ fn main() -> Res<()> {
         cfg.sensors.seed = seed;
         let c = ctx.rebuilt(cfg, ctx.controllers.clone())?;
         let r = learning_convergence(&c, &data, REPEAT, &settings)?;
-        let rho: Vec<String> = r
-            .spectral_radius
-            .iter()
-            .map(|v| format!("{v:.4}"))
-            .collect();
-        println!("encoder seed {seed}: rho at D = {D:?}: {}", rho.join(", "));
+        let f = |x: &[f64]| {
+            x.iter()
+                .map(|v| format!("{v:.4}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        println!(
+            "encoder seed {seed}: at D = {D:?}: rho {}; largest singular value {}",
+            f(&r.spectral_radius),
+            f(&r.max_singular_value)
+        );
     }
 
     let dlc = ctx.controllers.dlc.clone();
@@ -112,8 +126,12 @@ fn main() -> Res<()> {
     let both = [dlc.clone(), unfiltered];
     let r = learning_convergence(&ctx, &data, REPEAT, &both)?;
     println!(
-        "DLC: rho {:.4} (shipped, {:?} Hz), {:.4} (no Q-filter)",
-        r.spectral_radius[0], dlc.q_filter_hz, r.spectral_radius[1]
+        "DLC: rho {:.4} (shipped, {:?} Hz), {:.4} (no Q-filter); largest singular value {:.4}, {:.4}",
+        r.spectral_radius[0],
+        dlc.q_filter_hz,
+        r.spectral_radius[1],
+        r.max_singular_value[0],
+        r.max_singular_value[1]
     );
     for s in &both {
         let mut st = ctx.controllers.clone();
@@ -132,8 +150,8 @@ fn main() -> Res<()> {
         );
     }
     let text = iterdig_sim::config::DEFAULT_CONFIG_TOML;
-    println!("| F's machine | rho of the shipped DLC |");
-    println!("|---|---|");
+    println!("| F's machine | rho of the shipped DLC | its largest singular value |");
+    println!("|---|---|---|");
     for (key, f) in [
         ("valve_gain", 0.8),
         ("valve_gain", 0.9),
@@ -146,7 +164,10 @@ fn main() -> Res<()> {
         let model = perturb_machine_toml(text, "configs/pc05.toml", &[(key.into(), f)])?;
         let c = Context::with_model(ctx.cfg.clone(), &model, ctx.controllers.clone())?;
         let r = learning_convergence(&c, &data, REPEAT, &both[..1])?;
-        println!("| {key} × {f} | {:.4} |", r.spectral_radius[0]);
+        println!(
+            "| {key} × {f} | {:.4} | {:.4} |",
+            r.spectral_radius[0], r.max_singular_value[0]
+        );
     }
     Ok(())
 }

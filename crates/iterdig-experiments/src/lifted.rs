@@ -17,13 +17,20 @@
 //! lifted map to the commands sent and J the derivative of F·y
 //! ([`iterdig_control::lifted::dlc_pass_matrix`]); it is 0 for an exact F and no
 //! valve stop, the paper's one-pass learning (10).
+//!
+//! ρ < 1 is asymptotic convergence. σ̄ = ‖M‖₂ < 1, the largest singular value of the
+//! pass-to-pass matrix M, is monotone convergence: every feedforward deviation shrinks
+//! in the 2-norm at every pass (Bristow et al. 2006). With ρ < 1 ≤ σ̄ a deviation along
+//! M's top right singular vector grows by σ̄ in one pass before the learning converges.
 
 use crate::error::{ExperimentError, Result};
 use crate::law::Law;
 use crate::replay::{check_dataset, replay_controller, replay_pass};
 use crate::setup::Context;
 use iterdig_control::dlc::recorded_motion;
-use iterdig_control::lifted::{dlc_pass_matrix, ilc_pass_matrix, spectral_radius_by_growth};
+use iterdig_control::lifted::{
+    dlc_pass_matrix, ilc_pass_matrix, largest_singular_triplet, spectral_radius_by_growth,
+};
 use iterdig_control::{Controller, ControllerKind, CtController, DlcSettings, IlcSettings};
 use iterdig_io::Dataset;
 use iterdig_model::signal::DiffSettings;
@@ -42,6 +49,12 @@ pub const LIFT_EPS: f64 = 1e-6;
 
 /// Power-iteration steps of the spectral radius of [`learning_convergence`].
 pub const GROWTH_STEPS: usize = 600;
+
+/// Power-method steps of the largest singular value of [`learning_convergence`] (each
+/// a product with M and one with Mᵀ). On cut A the shipped ILC's and DLC's σ̄ agree
+/// with 50 steps to 4 decimals, and the unfiltered DLC's (4.978) with numpy's SVD to
+/// 5.4e-16 (python/tests/test_session.py).
+pub const SINGULAR_STEPS: usize = 200;
 
 /// The replay's closed loop of one pass, lifted around a feedforward (module doc):
 /// what a feedforward change does to the encoder readings and to the commands sent.
@@ -187,6 +200,9 @@ pub struct LearningConvergence {
     /// Per settings given, ρ of the law's pass-to-pass matrix
     /// ([`spectral_radius_by_growth`]).
     pub spectral_radius: Vec<f64>,
+    /// Per settings given, σ̄ = ‖M‖₂ of that matrix ([`largest_singular_triplet`]): the
+    /// most a feedforward deviation can grow (2-norm) in one pass.
+    pub max_singular_value: Vec<f64>,
 }
 
 /// A pass-to-pass learning law whose settings [`learning_convergence`] can check: the
@@ -254,17 +270,23 @@ pub fn learning_convergence<S: LiftedLaw>(
     let zero_columns = (0..t.ncols())
         .filter(|&c| t.column(c).iter().all(|&v| v == 0.0))
         .count();
-    let spectral_radius = settings
+    let (spectral_radius, max_singular_value) = settings
         .iter()
         .map(|s| {
             let m = s.pass_matrix(ctx, &lifted, dt)?;
-            Ok(spectral_radius_by_growth(&m, GROWTH_STEPS))
+            Ok((
+                spectral_radius_by_growth(&m, GROWTH_STEPS),
+                largest_singular_triplet(&m, SINGULAR_STEPS).value,
+            ))
         })
-        .collect::<Result<_>>()?;
+        .collect::<Result<Vec<_>>>()?
+        .into_iter()
+        .unzip();
     Ok(LearningConvergence {
         pass,
         zero_columns,
         spectral_radius,
+        max_singular_value,
     })
 }
 
@@ -281,6 +303,12 @@ pub struct LawConvergence {
     pub spectral_radius: f64,
     /// ρ < 1: the learning converges near the law's final feedforward.
     pub converges: bool,
+    /// σ̄ = ‖M‖₂ of the law's pass-to-pass matrix: the most a feedforward deviation can
+    /// grow (2-norm) from one pass to the next.
+    pub max_singular_value: f64,
+    /// σ̄ < 1: every deviation shrinks at every pass (monotone convergence); with ρ < 1
+    /// and σ̄ ≥ 1 the learning converges, possibly after a transient growth.
+    pub monotone: bool,
 }
 
 /// `iterdig convergence`: each law's local convergence on one dataset.
@@ -324,13 +352,15 @@ pub fn convergence(
             }
             _ => unreachable!("checked above"),
         };
-        let rho = r.spectral_radius[0];
+        let (rho, sigma) = (r.spectral_radius[0], r.max_singular_value[0]);
         laws.push(LawConvergence {
             controller: kind.name().into(),
             pass: r.pass,
             zero_columns: r.zero_columns,
             spectral_radius: rho,
             converges: rho < 1.0,
+            max_singular_value: sigma,
+            monotone: sigma < 1.0,
         });
     }
     Ok(ConvergenceCheck {

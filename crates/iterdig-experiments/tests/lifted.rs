@@ -12,11 +12,20 @@
 mod common;
 
 use common::paper_cuts;
-use iterdig_control::{ControllerKind, DlcSettings, IlcSettings};
-use iterdig_experiments::lifted::learning_convergence;
-use iterdig_experiments::replay::replay;
+use iterdig_control::lifted::largest_singular_triplet;
+use iterdig_control::{
+    Controller, ControllerKind, DlcController, DlcSettings, IlcController, IlcSettings,
+};
+use iterdig_experiments::law::Law;
+use iterdig_experiments::lifted::{
+    learning_convergence, lifted_loop, LiftedLaw, LIFT_EPS, SINGULAR_STEPS,
+};
+use iterdig_experiments::replay::{replay, replay_controller, replay_pass};
 use iterdig_experiments::sweep::perturb_machine_toml;
 use iterdig_experiments::Context;
+use iterdig_io::Dataset;
+use iterdig_model::Joint3;
+use nalgebra::DVector;
 
 fn mean_rms_cm(ctx: &Context, s: &IlcSettings) -> f64 {
     let mut st = ctx.controllers.clone();
@@ -100,4 +109,108 @@ fn the_dlc_learns_in_about_one_pass_with_its_q_filter_and_not_without() {
     let r = learning_convergence(&c, data, 4, &[shipped]).unwrap();
     println!("DLC rho with F's valve gain x 0.8: {:?}", r.spectral_radius);
     assert!(r.spectral_radius[0] > rho[0] && r.spectral_radius[0] < 0.5);
+}
+
+/// How much `law` (resumed at the feedforward `u`) changes its next feedforward per
+/// unit of a change h·v of `u` along `v` (3N, joint-major), on `ctx`'s loop of pass
+/// `pass` of the replay of `data`: (next(u + h·v) − next(u))/h for each h, lifted. The law's own learning
+/// step on the nonlinear closed loop, independent of the lifted matrices.
+fn law_response(
+    ctx: &Context,
+    law: impl Fn(Vec<Joint3>) -> Box<dyn Controller>,
+    data: &Dataset,
+    u: &[Joint3],
+    v: &DVector<f64>,
+    pass: usize,
+    h: &[f64],
+) -> Vec<DVector<f64>> {
+    let n = u.len();
+    let next = |h: f64| {
+        let learned = (0..n)
+            .map(|i| u[i] - ctx.u_ff[i] + Joint3::from_fn(|j, _| h * v[j * n + i]))
+            .collect();
+        let mut c = law(learned);
+        replay_pass(ctx, c.as_mut(), data, pass).unwrap();
+        c.feedforward().to_vec()
+    };
+    let base = next(0.0);
+    h.iter()
+        .map(|&h| {
+            let moved = next(h);
+            DVector::from_fn(3 * n, |c, _| (moved[c % n][c / n] - base[c % n][c / n]) / h)
+        })
+        .collect()
+}
+
+/// Measured on cut A, each law at its own final feedforward (SINGULAR_STEPS = 200;
+/// the same to 4 decimals with 50): the shipped ILC has ρ = 0.7706 but σ̄ = 3.0017. Its
+/// top right singular vector lies on the bucket (98.7 % of its energy, largest at
+/// t = 4.90 s), the left one too (largest at 5.36 s, spread over 5.0–5.7 s);
+/// ‖M²‖ = 1.18, ‖M³‖ = 0.84. The shipped DLC has σ̄ = 0.2732 (boom, at the pass's
+/// end). The oracle, each law's own learning step from u* + h·v at h = 1e-5 and 1e-4
+/// (ideal encoders, as T): growth within 2.3e-8 / 3.6e-8 (ILC) and 6.6e-6 / 6.9e-5
+/// (DLC) of σ̄, direction within 3.1e-7 / 2.1e-7 and 1.3e-6 / 5.5e-6 of the left
+/// vector. Bounds 1e-3 and 1e-4.
+#[test]
+fn the_shipped_ilc_converges_but_not_monotonically_and_the_dlc_monotonically() {
+    let ctx = Context::builtin().unwrap();
+    let data = &paper_cuts()[0];
+    let dt = ctx.reference.joints.dt;
+    let pass = data.passes.len() + 4;
+    let mut cfg = ctx.cfg.clone();
+    cfg.sensors.resolution = 0.0;
+    cfg.sensors.noise_std = 0.0;
+    let ideal = ctx.rebuilt(cfg, ctx.controllers.clone()).unwrap();
+    let (r, fb) = (&ideal.reference.joints, &ideal.cfg.feedback);
+    let ilc = |learned: Vec<Joint3>| -> Box<dyn Controller> {
+        let c = IlcController::with_feedforward(r, ideal.u_ff.clone(), fb, &ideal.controllers.ilc);
+        Box::new(c.unwrap().with_learned(&learned).unwrap())
+    };
+    let dlc = |learned: Vec<Joint3>| -> Box<dyn Controller> {
+        let c = DlcController::with_feedforward(
+            r,
+            ideal.u_ff.clone(),
+            ideal.model.clone(),
+            fb,
+            &ideal.controllers.dlc,
+        );
+        Box::new(c.unwrap().with_learned(&learned).unwrap())
+    };
+    let mut sigma = Vec::new();
+    for kind in [ControllerKind::Ilc, ControllerKind::Dlc] {
+        let mut law = kind.build(&ctx).unwrap();
+        replay_controller(&ctx, kind.name(), law.as_mut(), data, 4).unwrap();
+        let u = law.feedforward().to_vec();
+        let lifted = lifted_loop(&ctx, data, &u, pass, LIFT_EPS).unwrap();
+        let m = match kind {
+            ControllerKind::Ilc => ctx.controllers.ilc.pass_matrix(&ctx, &lifted, dt),
+            _ => ctx.controllers.dlc.pass_matrix(&ctx, &lifted, dt),
+        }
+        .unwrap();
+        let top = largest_singular_triplet(&m, SINGULAR_STEPS);
+        let hs = [1e-5, 1e-4];
+        let responses = match kind {
+            ControllerKind::Ilc => law_response(&ideal, ilc, data, &u, &top.right, pass, &hs),
+            _ => law_response(&ideal, dlc, data, &u, &top.right, pass, &hs),
+        };
+        for (h, d) in hs.iter().zip(&responses) {
+            let growth = d.norm();
+            let off = (d / growth - &top.left).norm();
+            println!(
+                "{}: sigma {:.4}, the law's growth at h = {h:e}: {growth:.4} ({:.2e} relative), direction off by {off:.2e}",
+                kind.name(),
+                top.value,
+                (growth - top.value).abs() / top.value
+            );
+            assert!(
+                (growth - top.value).abs() < 1e-3 * top.value,
+                "{growth} vs {}",
+                top.value
+            );
+            assert!(off < 1e-4, "{off}");
+        }
+        sigma.push(top.value);
+    }
+    assert!(sigma[0] > 1.0, "the shipped ILC is monotone: {sigma:?}");
+    assert!(sigma[1] < 1.0, "the shipped DLC is not monotone: {sigma:?}");
 }

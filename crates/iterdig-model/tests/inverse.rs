@@ -11,7 +11,6 @@
 
 mod common;
 
-use iterdig_model::dynamics::rnea;
 use iterdig_model::path::{cut_reference, CutPathParams};
 use iterdig_model::{InverseModel, Joint3, JointTrajectory, MachineModel};
 
@@ -158,7 +157,7 @@ fn f_of_a_pose_held_at_rest_is_zero() {
 fn dynamic_inverse_oracle(m: &MachineModel, traj: &JointTrajectory) -> Vec<Joint3> {
     const SUBSTEPS: usize = 4;
     let mut out = vec![Joint3::zeros(); traj.len()];
-    if traj.len() == 0 {
+    if traj.is_empty() {
         return out;
     }
     let hy = &m.actuators.hydraulics;

@@ -220,11 +220,12 @@ pub fn table1<'py>(
 }
 
 /// Whether the learning of ``controllers`` (names from ``"ilc"``, ``"dlc"``) converges
-/// near the feedforward its replay of ``dataset`` ends with: ρ of each law's
-/// pass-to-pass matrix on the lifted closed loop (docs/control.md). Returns the dict of
-/// ``iterdig convergence --json``: ``{"cut", "repeat", "laws": [{"controller", "pass",
-/// "zero_columns", "spectral_radius", "converges"}]}``. Releases the GIL; ≈ 13 s for
-/// both laws on 2 cores.
+/// near the feedforward its replay of ``dataset`` ends with: ρ (asymptotic) and the
+/// largest singular value (monotone) of each law's pass-to-pass matrix on the lifted
+/// closed loop (docs/control.md). Returns the dict of ``iterdig convergence --json``:
+/// ``{"cut", "repeat", "laws": [{"controller", "pass", "zero_columns",
+/// "spectral_radius", "converges", "max_singular_value", "monotone"}]}``. Releases the
+/// GIL; ≈ 15 s for both laws on 2 cores.
 #[pyfunction]
 #[pyo3(signature = (dataset, controllers = None, repeat = DEFAULT_REPEAT, machine = None, settings = None))]
 pub fn convergence<'py>(

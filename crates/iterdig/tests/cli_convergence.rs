@@ -38,6 +38,19 @@ fn a_settings_file_with_the_cliff_gain_is_reported_as_not_converging() {
     assert!(dlc["spectral_radius"].as_f64().unwrap() < 0.1);
     let zero = ilc["zero_columns"].as_u64().unwrap();
     assert!(zero > 0 && zero < 3 * 801);
+    // σ̄ ≥ ρ for every matrix (ρ within its power iteration's 2e-3); the DLC is monotone.
+    for law in laws {
+        let (rho, sigma) = (
+            law["spectral_radius"].as_f64().unwrap(),
+            law["max_singular_value"].as_f64().unwrap(),
+        );
+        assert!(sigma >= rho * (1.0 - 2e-3), "{law}");
+        assert_eq!(law["monotone"], sigma < 1.0, "{law}");
+    }
+    assert_eq!(
+        (ilc["monotone"].as_bool(), dlc["monotone"].as_bool()),
+        (Some(false), Some(true))
+    );
 }
 
 #[test]

@@ -9,8 +9,9 @@ use iterdig_experiments::setup::parse_controllers;
 use iterdig_io::read_dataset;
 use std::path::PathBuf;
 
-/// Local convergence of the learning laws: ρ of each law's pass-to-pass matrix on the
-/// replay's closed loop, linearised around the feedforward its replay ends with.
+/// Local convergence of the learning laws: ρ (asymptotic) and the largest singular
+/// value (monotone) of each law's pass-to-pass matrix on the replay's closed loop,
+/// linearised around the feedforward its replay ends with.
 #[derive(clap::Args)]
 #[command(mut_arg("repeat", |a| a.help(
     "Extra passes (count, 0 to 1000) of the replays that set the operating points; \
@@ -28,7 +29,7 @@ pub struct Args {
     #[command(flatten)]
     setup: SetupArgs,
     /// Print JSON {"cut","repeat","laws":[{"controller","pass","zero_columns",
-    /// "spectral_radius","converges"}]} instead of text.
+    /// "spectral_radius","converges","max_singular_value","monotone"}]} instead of text.
     #[arg(long)]
     json: bool,
 }
@@ -60,6 +61,16 @@ pub fn run(a: Args) -> Result {
             },
             l.zero_columns,
             3 * ctx.reference.joints.len()
+        )?;
+        outln!(
+            "{}: largest singular value = {:.4} ({})",
+            l.controller,
+            l.max_singular_value,
+            if l.monotone {
+                "< 1: every deviation shrinks at every pass"
+            } else {
+                ">= 1: a deviation can grow that much in one pass"
+            }
         )?;
     }
     Ok(())
