@@ -253,7 +253,6 @@ impl Core {
     }
 }
 
-/// Error naming the first non-finite sample of `u`, if any.
 /// F·r + `learned` of a law resumed from a learned command: one per sample of the
 /// reference, finite (pass 0 in the error: before any pass of this session).
 pub(crate) fn resumed(
@@ -274,6 +273,7 @@ pub(crate) fn resumed(
     Ok(u_ff.iter().zip(learned).map(|(a, b)| a + b).collect())
 }
 
+/// Error naming the first non-finite sample of `u`, if any.
 pub(crate) fn check_finite(
     controller: &'static str,
     pass: usize,

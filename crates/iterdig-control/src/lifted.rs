@@ -273,8 +273,8 @@ pub struct SingularTriplet {
 }
 
 /// σ̄(M) = ‖M‖₂ with its singular vectors by the power method on MᵀM (Golub and Van
-/// Loan, *Matrix Computations*, 4th ed., 2013, §8.2.1), `steps` products with M and
-/// Mᵀ each from the fixed start vector of [`spectral_radius_by_growth`]; for matrices
+/// Loan, *Matrix Computations*, 4th ed., 2013, §8.2.1): `steps` products with M (one
+/// fewer with Mᵀ) from the fixed start vector of [`spectral_radius_by_growth`]; for matrices
 /// too large for [`check_convergence`]'s SVD. MᵀM is symmetric and positive
 /// semidefinite, so ‖M·v‖ rises towards σ̄ at every step and the error falls as
 /// (σ₂/σ̄)^(2·steps); σ̄ < 1 is the monotone convergence of a learning law in the

@@ -113,8 +113,14 @@ fn main() -> Res<()> {
         };
         println!(
             "encoder seed {seed}: at D = {D:?}: rho {}; largest singular value {}",
-            f(&r.spectral_radius),
-            f(&r.max_singular_value)
+            f(&r.per_settings
+                .iter()
+                .map(|g| g.spectral_radius)
+                .collect::<Vec<_>>()),
+            f(&r.per_settings
+                .iter()
+                .map(|g| g.max_singular_value)
+                .collect::<Vec<_>>())
         );
     }
 
@@ -127,11 +133,11 @@ fn main() -> Res<()> {
     let r = learning_convergence(&ctx, &data, REPEAT, &both)?;
     println!(
         "DLC: rho {:.4} (shipped, {:?} Hz), {:.4} (no Q-filter); largest singular value {:.4}, {:.4}",
-        r.spectral_radius[0],
+        r.per_settings[0].spectral_radius,
         dlc.q_filter_hz,
-        r.spectral_radius[1],
-        r.max_singular_value[0],
-        r.max_singular_value[1]
+        r.per_settings[1].spectral_radius,
+        r.per_settings[0].max_singular_value,
+        r.per_settings[1].max_singular_value
     );
     for s in &both {
         let mut st = ctx.controllers.clone();
@@ -166,7 +172,7 @@ fn main() -> Res<()> {
         let r = learning_convergence(&c, &data, REPEAT, &both[..1])?;
         println!(
             "| {key} × {f} | {:.4} | {:.4} |",
-            r.spectral_radius[0], r.max_singular_value[0]
+            r.per_settings[0].spectral_radius, r.per_settings[0].max_singular_value
         );
     }
     Ok(())

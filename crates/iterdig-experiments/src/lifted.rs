@@ -197,12 +197,18 @@ pub struct LearningConvergence {
     /// Columns of T (joint, sample) that are all zero: that joint's valve is at a stop
     /// at that sample, so its feedforward changes nothing.
     pub zero_columns: usize,
-    /// Per settings given, ρ of the law's pass-to-pass matrix
-    /// ([`spectral_radius_by_growth`]).
-    pub spectral_radius: Vec<f64>,
-    /// Per settings given, σ̄ = ‖M‖₂ of that matrix ([`largest_singular_triplet`]): the
-    /// most a feedforward deviation can grow (2-norm) in one pass.
-    pub max_singular_value: Vec<f64>,
+    /// One per settings given, in that order.
+    pub per_settings: Vec<PassMatrixGrowth>,
+}
+
+/// How a feedforward deviation grows under a law's pass-to-pass matrix M.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct PassMatrixGrowth {
+    /// ρ(M), the growth per pass in the long run ([`spectral_radius_by_growth`]).
+    pub spectral_radius: f64,
+    /// σ̄ = ‖M‖₂, the most it can grow (2-norm) in one pass
+    /// ([`largest_singular_triplet`]).
+    pub max_singular_value: f64,
 }
 
 /// A pass-to-pass learning law whose settings [`learning_convergence`] can check: the
@@ -250,7 +256,7 @@ impl LiftedLaw for DlcSettings {
 
 /// Replays `data` with the context's law of kind `S::KIND` (`repeat` repeated passes),
 /// linearises the last pass around its final feedforward ([`lifted_loop`]) and gives ρ
-/// of the law's pass-to-pass matrix ([`LiftedLaw::pass_matrix`]) for each of
+/// and σ̄ of the law's pass-to-pass matrix ([`LiftedLaw::pass_matrix`]) for each of
 /// `settings` on that one lifted loop. Every settings is checked before any work.
 pub fn learning_convergence<S: LiftedLaw>(
     ctx: &Context,
@@ -270,23 +276,20 @@ pub fn learning_convergence<S: LiftedLaw>(
     let zero_columns = (0..t.ncols())
         .filter(|&c| t.column(c).iter().all(|&v| v == 0.0))
         .count();
-    let (spectral_radius, max_singular_value) = settings
+    let per_settings = settings
         .iter()
         .map(|s| {
             let m = s.pass_matrix(ctx, &lifted, dt)?;
-            Ok((
-                spectral_radius_by_growth(&m, GROWTH_STEPS),
-                largest_singular_triplet(&m, SINGULAR_STEPS).value,
-            ))
+            Ok(PassMatrixGrowth {
+                spectral_radius: spectral_radius_by_growth(&m, GROWTH_STEPS),
+                max_singular_value: largest_singular_triplet(&m, SINGULAR_STEPS).value,
+            })
         })
-        .collect::<Result<Vec<_>>>()?
-        .into_iter()
-        .unzip();
+        .collect::<Result<_>>()?;
     Ok(LearningConvergence {
         pass,
         zero_columns,
-        spectral_radius,
-        max_singular_value,
+        per_settings,
     })
 }
 
@@ -352,7 +355,8 @@ pub fn convergence(
             }
             _ => unreachable!("checked above"),
         };
-        let (rho, sigma) = (r.spectral_radius[0], r.max_singular_value[0]);
+        let g = r.per_settings[0];
+        let (rho, sigma) = (g.spectral_radius, g.max_singular_value);
         laws.push(LawConvergence {
             controller: kind.name().into(),
             pass: r.pass,

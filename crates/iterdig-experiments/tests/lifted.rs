@@ -45,7 +45,7 @@ fn the_ilc_learns_where_its_lifted_matrix_contracts_and_fails_where_it_does_not(
     };
     let settings = [shipped.clone(), at(4.8), at(6.4)];
     let r = learning_convergence(&ctx, &paper_cuts()[0], 4, &settings).unwrap();
-    let rho = &r.spectral_radius;
+    let rho: Vec<f64> = r.per_settings.iter().map(|g| g.spectral_radius).collect();
     println!("rho at D = 3.2, 4.8, 6.4: {rho:?}");
     assert!(
         rho[0] < 1.0,
@@ -75,7 +75,7 @@ fn the_dlc_learns_in_about_one_pass_with_its_q_filter_and_not_without() {
         ..shipped.clone()
     };
     let r = learning_convergence(&ctx, data, 4, &[shipped.clone(), unfiltered.clone()]).unwrap();
-    let rho = &r.spectral_radius;
+    let rho: Vec<f64> = r.per_settings.iter().map(|g| g.spectral_radius).collect();
     println!("DLC rho, shipped and without its Q-filter: {rho:?}");
     assert!(rho[0] < 0.1, "{rho:?}");
     assert!(rho[1] > 1.0, "{rho:?}");
@@ -107,8 +107,9 @@ fn the_dlc_learns_in_about_one_pass_with_its_q_filter_and_not_without() {
     .unwrap();
     let c = Context::with_model(ctx.cfg.clone(), &model, ctx.controllers.clone()).unwrap();
     let r = learning_convergence(&c, data, 4, &[shipped]).unwrap();
-    println!("DLC rho with F's valve gain x 0.8: {:?}", r.spectral_radius);
-    assert!(r.spectral_radius[0] > rho[0] && r.spectral_radius[0] < 0.5);
+    let off = r.per_settings[0].spectral_radius;
+    println!("DLC rho with F's valve gain x 0.8: {off}");
+    assert!(off > rho[0] && off < 0.5);
 }
 
 /// How much `law` (resumed at the feedforward `u`) changes its next feedforward per
