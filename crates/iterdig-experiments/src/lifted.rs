@@ -34,7 +34,7 @@ use iterdig_control::lifted::{
 use iterdig_control::{Controller, ControllerKind, CtController, DlcSettings, IlcSettings};
 use iterdig_io::Dataset;
 use iterdig_model::signal::DiffSettings;
-use iterdig_model::{InverseModel, Joint3};
+use iterdig_model::{InverseModel, Joint3, JOINT_NAMES};
 use nalgebra::DMatrix;
 use serde::Serialize;
 use std::slice::from_ref;
@@ -209,6 +209,31 @@ pub struct PassMatrixGrowth {
     /// σ̄ = ‖M‖₂, the most it can grow (2-norm) in one pass
     /// ([`largest_singular_triplet`]).
     pub max_singular_value: f64,
+    /// Where the deviation that grows most (M's top right singular vector) is largest:
+    /// its joint (`boom`, `stick`, `bucket`) …
+    pub most_amplified_joint: &'static str,
+    /// … and time in the pass, s.
+    pub most_amplified_time_s: f64,
+}
+
+impl PassMatrixGrowth {
+    /// ρ and σ̄ of M (3N × 3N, joint-major, sample period `dt`) and where its most
+    /// amplified deviation lies.
+    pub fn of(m: &DMatrix<f64>, dt: f64) -> Self {
+        let top = largest_singular_triplet(m, SINGULAR_STEPS);
+        let n = (m.ncols() / 3).max(1);
+        let at = if top.right.is_empty() {
+            0
+        } else {
+            top.right.iamax()
+        };
+        PassMatrixGrowth {
+            spectral_radius: spectral_radius_by_growth(m, GROWTH_STEPS),
+            max_singular_value: top.value,
+            most_amplified_joint: JOINT_NAMES[(at / n).min(2)],
+            most_amplified_time_s: (at % n) as f64 * dt,
+        }
+    }
 }
 
 /// A pass-to-pass learning law whose settings [`learning_convergence`] can check: the
@@ -278,13 +303,7 @@ pub fn learning_convergence<S: LiftedLaw>(
         .count();
     let per_settings = settings
         .iter()
-        .map(|s| {
-            let m = s.pass_matrix(ctx, &lifted, dt)?;
-            Ok(PassMatrixGrowth {
-                spectral_radius: spectral_radius_by_growth(&m, GROWTH_STEPS),
-                max_singular_value: largest_singular_triplet(&m, SINGULAR_STEPS).value,
-            })
-        })
+        .map(|s| Ok(PassMatrixGrowth::of(&s.pass_matrix(ctx, &lifted, dt)?, dt)))
         .collect::<Result<_>>()?;
     Ok(LearningConvergence {
         pass,
@@ -312,6 +331,10 @@ pub struct LawConvergence {
     /// σ̄ < 1: every deviation shrinks at every pass (monotone convergence); with ρ < 1
     /// and σ̄ ≥ 1 the learning converges, possibly after a transient growth.
     pub monotone: bool,
+    /// Joint where the deviation that grows most is largest.
+    pub most_amplified_joint: &'static str,
+    /// Time in the pass where it is largest, s.
+    pub most_amplified_time_s: f64,
 }
 
 /// `iterdig convergence`: each law's local convergence on one dataset.
@@ -356,15 +379,16 @@ pub fn convergence(
             _ => unreachable!("checked above"),
         };
         let g = r.per_settings[0];
-        let (rho, sigma) = (g.spectral_radius, g.max_singular_value);
         laws.push(LawConvergence {
             controller: kind.name().into(),
             pass: r.pass,
             zero_columns: r.zero_columns,
-            spectral_radius: rho,
-            converges: rho < 1.0,
-            max_singular_value: sigma,
-            monotone: sigma < 1.0,
+            spectral_radius: g.spectral_radius,
+            converges: g.spectral_radius < 1.0,
+            max_singular_value: g.max_singular_value,
+            monotone: g.max_singular_value < 1.0,
+            most_amplified_joint: g.most_amplified_joint,
+            most_amplified_time_s: g.most_amplified_time_s,
         });
     }
     Ok(ConvergenceCheck {

@@ -18,7 +18,7 @@ use iterdig_control::{
 };
 use iterdig_experiments::law::Law;
 use iterdig_experiments::lifted::{
-    learning_convergence, lifted_loop, LiftedLaw, LIFT_EPS, SINGULAR_STEPS,
+    learning_convergence, lifted_loop, LiftedLaw, PassMatrixGrowth, LIFT_EPS, SINGULAR_STEPS,
 };
 use iterdig_experiments::replay::{replay, replay_controller, replay_pass};
 use iterdig_experiments::sweep::perturb_machine_toml;
@@ -189,6 +189,16 @@ fn the_shipped_ilc_converges_but_not_monotonically_and_the_dlc_monotonically() {
         }
         .unwrap();
         let top = largest_singular_triplet(&m, SINGULAR_STEPS);
+        let growth = PassMatrixGrowth::of(&m, dt);
+        println!("{}: {growth:?}", kind.name());
+        assert_eq!(growth.max_singular_value, top.value);
+        // 98.7 % (ILC) and 98.1 % (DLC) of the top right vector's energy on one joint.
+        let joint = if kind == ControllerKind::Ilc {
+            "bucket"
+        } else {
+            "boom"
+        };
+        assert_eq!(growth.most_amplified_joint, joint);
         let hs = [1e-5, 1e-4];
         let responses = match kind {
             ControllerKind::Ilc => law_response(&ideal, ilc, data, &u, &top.right, pass, &hs),

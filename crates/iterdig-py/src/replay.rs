@@ -224,8 +224,9 @@ pub fn table1<'py>(
 /// largest singular value (monotone) of each law's pass-to-pass matrix on the lifted
 /// closed loop (docs/control.md). Returns the dict of ``iterdig convergence --json``:
 /// ``{"cut", "repeat", "laws": [{"controller", "pass", "zero_columns",
-/// "spectral_radius", "converges", "max_singular_value", "monotone"}]}``. Releases the
-/// GIL; ≈ 15 s for both laws on 2 cores.
+/// "spectral_radius", "converges", "max_singular_value", "monotone",
+/// "most_amplified_joint", "most_amplified_time_s"}]}``. Releases the GIL; ≈ 18 s for
+/// both laws on 2 cores.
 #[pyfunction]
 #[pyo3(signature = (dataset, controllers = None, repeat = DEFAULT_REPEAT, machine = None, settings = None))]
 pub fn convergence<'py>(

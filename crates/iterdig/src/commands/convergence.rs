@@ -29,7 +29,8 @@ pub struct Args {
     #[command(flatten)]
     setup: SetupArgs,
     /// Print JSON {"cut","repeat","laws":[{"controller","pass","zero_columns",
-    /// "spectral_radius","converges","max_singular_value","monotone"}]} instead of text.
+    /// "spectral_radius","converges","max_singular_value","monotone","most_amplified_joint",
+    /// "most_amplified_time_s"}]} instead of text.
     #[arg(long)]
     json: bool,
 }
@@ -63,14 +64,16 @@ pub fn run(a: Args) -> Result {
             3 * ctx.reference.joints.len()
         )?;
         outln!(
-            "{}: largest singular value = {:.4} ({})",
+            "{}: largest singular value = {:.4} ({}; the deviation that grows most is largest on the {} at t = {:.2} s)",
             l.controller,
             l.max_singular_value,
             if l.monotone {
                 "< 1: every deviation shrinks at every pass"
             } else {
                 ">= 1: a deviation can grow that much in one pass"
-            }
+            },
+            l.most_amplified_joint,
+            l.most_amplified_time_s
         )?;
     }
     Ok(())
