@@ -7,7 +7,8 @@
 //! by finite differences on the simulator: column (j, i) is the change over the pass
 //! when joint j's feedforward at sample i moves by ε, with the bounded feedback C, the
 //! clamping at ±1 and the pass's recorded disturbance in the loop (a sample at a valve
-//! stop gives a zero column: the stop absorbs the change). The encoders are ideal for
+//! stop gives a zero column: the stop absorbs the change; so does the last sample,
+//! whose command acts after the pass's last reading). The encoders are ideal for
 //! it (no quantisation, no noise): a difference of quantised readings is a count over
 //! ε, not a slope. With the ILC's law, δu_{k+1} = Q(I − L·T)·δu_k
 //! ([`iterdig_control::lifted::ilc_pass_matrix`]), so the learning converges near u*
@@ -195,7 +196,7 @@ pub struct LearningConvergence {
     /// The pass linearised: the last one of the law's replay (M + repeat).
     pub pass: usize,
     /// Columns of T (joint, sample) that are all zero: that joint's valve is at a stop
-    /// at that sample, so its feedforward changes nothing.
+    /// at that sample (or it is the last sample), so its feedforward changes nothing.
     pub zero_columns: usize,
     /// One per settings given, in that order.
     pub per_settings: Vec<PassMatrixGrowth>,
@@ -214,12 +215,18 @@ pub struct PassMatrixGrowth {
     pub most_amplified_joint: &'static str,
     /// … and time in the pass, s.
     pub most_amplified_time_s: f64,
+    /// Share (0–1) of what that deviation becomes (the top left singular vector's
+    /// energy) on the samples of `at_stop`: the zero columns of T, the feedforward of a
+    /// valve at its stop (or of the last sample), which the readings do not feel.
+    pub amplified_share_at_stop: f64,
 }
 
 impl PassMatrixGrowth {
-    /// ρ and σ̄ of M (3N × 3N, joint-major, sample period `dt`) and where its most
-    /// amplified deviation lies.
-    pub fn of(m: &DMatrix<f64>, dt: f64) -> Self {
+    /// ρ and σ̄ of M (3N × 3N, joint-major, sample period `dt`), where its most
+    /// amplified deviation lies and how much of what it becomes falls on the columns
+    /// marked in `at_stop` (one per column of M).
+    pub fn of(m: &DMatrix<f64>, dt: f64, at_stop: &[bool]) -> Self {
+        assert_eq!(at_stop.len(), m.nrows(), "one at_stop flag per row of M");
         let top = largest_singular_triplet(m, SINGULAR_STEPS);
         let n = (m.ncols() / 3).max(1);
         let at = if top.right.is_empty() {
@@ -232,6 +239,13 @@ impl PassMatrixGrowth {
             max_singular_value: top.value,
             most_amplified_joint: JOINT_NAMES[(at / n).min(2)],
             most_amplified_time_s: (at % n) as f64 * dt,
+            amplified_share_at_stop: top
+                .left
+                .iter()
+                .zip(at_stop)
+                .filter(|(_, &stop)| stop)
+                .map(|(x, _)| x * x)
+                .sum(),
         }
     }
 }
@@ -298,12 +312,16 @@ pub fn learning_convergence<S: LiftedLaw>(
     let pass = data.passes.len() + repeat;
     let lifted = lifted_loop(ctx, data, law.feedforward(), pass, LIFT_EPS)?;
     let t = &lifted.readings;
-    let zero_columns = (0..t.ncols())
-        .filter(|&c| t.column(c).iter().all(|&v| v == 0.0))
-        .count();
+    let at_stop: Vec<bool> = (0..t.ncols())
+        .map(|c| t.column(c).iter().all(|&v| v == 0.0))
+        .collect();
+    let zero_columns = at_stop.iter().filter(|&&z| z).count();
     let per_settings = settings
         .iter()
-        .map(|s| Ok(PassMatrixGrowth::of(&s.pass_matrix(ctx, &lifted, dt)?, dt)))
+        .map(|s| {
+            let m = s.pass_matrix(ctx, &lifted, dt)?;
+            Ok(PassMatrixGrowth::of(&m, dt, &at_stop))
+        })
         .collect::<Result<_>>()?;
     Ok(LearningConvergence {
         pass,
@@ -319,7 +337,8 @@ pub struct LawConvergence {
     pub controller: String,
     /// The pass linearised: the last one of the law's replay (M + repeat).
     pub pass: usize,
-    /// Columns of T (joint, sample) that are all zero (that valve at a stop there).
+    /// Columns of T (joint, sample) that are all zero (that valve at a stop there, or
+    /// the last sample).
     pub zero_columns: usize,
     /// ρ of the law's pass-to-pass matrix.
     pub spectral_radius: f64,
@@ -335,6 +354,9 @@ pub struct LawConvergence {
     pub most_amplified_joint: &'static str,
     /// Time in the pass where it is largest, s.
     pub most_amplified_time_s: f64,
+    /// Share (0–1) of what it grows into that lies on the zero columns of T (feedforward
+    /// samples at a valve stop, or the last sample), which the readings do not feel.
+    pub amplified_share_at_stop: f64,
 }
 
 /// `iterdig convergence`: each law's local convergence on one dataset.
@@ -389,6 +411,7 @@ pub fn convergence(
             monotone: g.max_singular_value < 1.0,
             most_amplified_joint: g.most_amplified_joint,
             most_amplified_time_s: g.most_amplified_time_s,
+            amplified_share_at_stop: g.amplified_share_at_stop,
         });
     }
     Ok(ConvergenceCheck {

@@ -14,7 +14,8 @@ mod common;
 use common::paper_cuts;
 use iterdig_control::lifted::largest_singular_triplet;
 use iterdig_control::{
-    Controller, ControllerKind, DlcController, DlcSettings, IlcController, IlcSettings,
+    Controller, ControllerKind, CtController, DlcController, DlcSettings, IlcController,
+    IlcSettings,
 };
 use iterdig_experiments::law::Law;
 use iterdig_experiments::lifted::{
@@ -147,8 +148,9 @@ fn law_response(
 /// the same to 4 decimals with 50): the shipped ILC has ρ = 0.7706 but σ̄ = 3.0017. Its
 /// top right singular vector lies on the bucket (98.7 % of its energy, largest at
 /// t = 4.90 s), the left one too (largest at 5.36 s, spread over 5.0–5.7 s);
-/// ‖M²‖ = 1.18, ‖M³‖ = 0.84. The shipped DLC has σ̄ = 0.2732 (boom, at the pass's
-/// end). The oracle, each law's own learning step from u* + h·v at h = 1e-5 and 1e-4
+/// ‖M²‖ = 1.18, ‖M³‖ = 0.84; 81.7 % of the left vector's energy lies on the bucket's
+/// valve stop (4.91–8.00 s), where the readings do not move under it. The shipped DLC
+/// has σ̄ = 0.2732 (boom, at the pass's end; 2.9 % at a stop). The oracle, each law's own learning step from u* + h·v at h = 1e-5 and 1e-4
 /// (ideal encoders, as T): growth within 2.3e-8 / 3.6e-8 (ILC) and 6.6e-6 / 6.9e-5
 /// (DLC) of σ̄, direction within 3.1e-7 / 2.1e-7 and 1.3e-6 / 5.5e-6 of the left
 /// vector. Bounds 1e-3 and 1e-4.
@@ -189,7 +191,10 @@ fn the_shipped_ilc_converges_but_not_monotonically_and_the_dlc_monotonically() {
         }
         .unwrap();
         let top = largest_singular_triplet(&m, SINGULAR_STEPS);
-        let growth = PassMatrixGrowth::of(&m, dt);
+        let at_stop: Vec<bool> = (0..m.ncols())
+            .map(|c| lifted.readings.column(c).iter().all(|&x| x == 0.0))
+            .collect();
+        let growth = PassMatrixGrowth::of(&m, dt, &at_stop);
         println!("{}: {growth:?}", kind.name());
         assert_eq!(growth.max_singular_value, top.value);
         // 98.7 % (ILC) and 98.1 % (DLC) of the top right vector's energy on one joint.
@@ -199,6 +204,38 @@ fn the_shipped_ilc_converges_but_not_monotonically_and_the_dlc_monotonically() {
             "boom"
         };
         assert_eq!(growth.most_amplified_joint, joint);
+        if kind == ControllerKind::Ilc {
+            // What the ILC's deviation grows into lies mostly on the bucket's stop
+            // (4.91–8.00 s), and the plant does not feel that part: the readings under
+            // u* + h·(that part) equal those under u* (ideal encoders).
+            assert!(growth.amplified_share_at_stop > 0.5, "{growth:?}");
+            let n = u.len();
+            let readings = |h: f64| {
+                let v: Vec<Joint3> = (0..n)
+                    .map(|i| {
+                        u[i] + Joint3::from_fn(|j, _| {
+                            let c = j * n + i;
+                            if at_stop[c] {
+                                h * top.left[c]
+                            } else {
+                                0.0
+                            }
+                        })
+                    })
+                    .collect();
+                let mut c = CtController::with_feedforward(r, v, fb).unwrap();
+                replay_pass(&ideal, &mut c, data, pass).unwrap().q_meas
+            };
+            let (q0, q1) = (readings(0.0), readings(1e-4));
+            let moved = q0
+                .iter()
+                .zip(&q1)
+                .map(|(a, b)| (a - b).amax())
+                .fold(0.0, f64::max);
+            // Measured: 0 (the clamp at ±1 absorbs it to the last bit).
+            println!("readings moved by {moved:e} rad under 1e-4 of the stop part");
+            assert_eq!(moved, 0.0);
+        }
         let hs = [1e-5, 1e-4];
         let responses = match kind {
             ControllerKind::Ilc => law_response(&ideal, ilc, data, &u, &top.right, pass, &hs),

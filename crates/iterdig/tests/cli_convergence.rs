@@ -46,6 +46,12 @@ fn a_settings_file_with_the_cliff_gain_is_reported_as_not_converging() {
         );
         assert!(sigma >= rho * (1.0 - 2e-3), "{law}");
         assert_eq!(law["monotone"], sigma < 1.0, "{law}");
+        let share = law["amplified_share_at_stop"].as_f64().unwrap();
+        assert!((0.0..=1.0 + 1e-12).contains(&share), "{law}");
+        assert!(
+            ["boom", "stick", "bucket"].contains(&law["most_amplified_joint"].as_str().unwrap())
+        );
+        assert!((0.0..=8.0).contains(&law["most_amplified_time_s"].as_f64().unwrap()));
     }
     assert_eq!(
         (ilc["monotone"].as_bool(), dlc["monotone"].as_bool()),

@@ -30,7 +30,7 @@ pub struct Args {
     setup: SetupArgs,
     /// Print JSON {"cut","repeat","laws":[{"controller","pass","zero_columns",
     /// "spectral_radius","converges","max_singular_value","monotone","most_amplified_joint",
-    /// "most_amplified_time_s"}]} instead of text.
+    /// "most_amplified_time_s","amplified_share_at_stop"}]} instead of text.
     #[arg(long)]
     json: bool,
 }
@@ -52,7 +52,7 @@ pub fn run(a: Args) -> Result {
     )?;
     for l in &r.laws {
         outln!(
-            "{}: rho = {:.4} ({}; {} of {} joint samples of the feedforward at a valve stop)",
+            "{}: rho = {:.4} ({}; {} of {} feedforward samples the readings do not feel: valve stops, the last sample)",
             l.controller,
             l.spectral_radius,
             if l.converges {
@@ -64,7 +64,7 @@ pub fn run(a: Args) -> Result {
             3 * ctx.reference.joints.len()
         )?;
         outln!(
-            "{}: largest singular value = {:.4} ({}; the deviation that grows most is largest on the {} at t = {:.2} s)",
+            "{}: largest singular value = {:.4} ({}; the deviation that grows most is largest on the {} at t = {:.2} s, {:.0} % of what it becomes on those samples)",
             l.controller,
             l.max_singular_value,
             if l.monotone {
@@ -73,7 +73,8 @@ pub fn run(a: Args) -> Result {
                 ">= 1: a deviation can grow that much in one pass"
             },
             l.most_amplified_joint,
-            l.most_amplified_time_s
+            l.most_amplified_time_s,
+            100.0 * l.amplified_share_at_stop
         )?;
     }
     Ok(())
