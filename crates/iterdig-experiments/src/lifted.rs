@@ -71,6 +71,18 @@ pub struct LiftedLoop {
     pub q: Vec<Joint3>,
 }
 
+impl LiftedLoop {
+    /// Per column of T (joint, sample; joint-major), whether it is all zero: the
+    /// feedforward of a valve at its stop there, or of the last sample (whose command
+    /// acts after the pass's last reading), which the readings do not feel.
+    pub fn zero_columns(&self) -> Vec<bool> {
+        let t = &self.readings;
+        (0..t.ncols())
+            .map(|c| t.column(c).iter().all(|&v| v == 0.0))
+            .collect()
+    }
+}
+
 /// The lifted plant T of replay pass `pass` (from 1) around the feedforward `u`
 /// (one per sample of the reference), with ideal encoders (module doc).
 pub fn lifted_plant(
@@ -223,8 +235,8 @@ pub struct PassMatrixGrowth {
 
 impl PassMatrixGrowth {
     /// ρ and σ̄ of M (3N × 3N, joint-major, sample period `dt`), where its most
-    /// amplified deviation lies and how much of what it becomes falls on the columns
-    /// marked in `at_stop` (one per column of M).
+    /// amplified deviation lies and how much of what it becomes falls on the samples
+    /// marked in `at_stop` (one per row of M, e.g. [`LiftedLoop::zero_columns`]).
     pub fn of(m: &DMatrix<f64>, dt: f64, at_stop: &[bool]) -> Self {
         assert_eq!(at_stop.len(), m.nrows(), "one at_stop flag per row of M");
         let top = largest_singular_triplet(m, SINGULAR_STEPS);
@@ -311,10 +323,7 @@ pub fn learning_convergence<S: LiftedLaw>(
     replay_controller(ctx, S::KIND.name(), law.as_mut(), data, repeat)?;
     let pass = data.passes.len() + repeat;
     let lifted = lifted_loop(ctx, data, law.feedforward(), pass, LIFT_EPS)?;
-    let t = &lifted.readings;
-    let at_stop: Vec<bool> = (0..t.ncols())
-        .map(|c| t.column(c).iter().all(|&v| v == 0.0))
-        .collect();
+    let at_stop = lifted.zero_columns();
     let zero_columns = at_stop.iter().filter(|&&z| z).count();
     let per_settings = settings
         .iter()

@@ -150,8 +150,8 @@ fn law_response(
 /// t = 4.90 s), the left one too (largest at 5.36 s, spread over 5.0–5.7 s);
 /// ‖M²‖ = 1.18, ‖M³‖ = 0.84; 81.7 % of the left vector's energy lies on the bucket's
 /// valve stop (4.91–8.00 s), where the readings do not move under it. The shipped DLC
-/// has σ̄ = 0.2732 (boom, at the pass's end; 2.9 % at a stop). The oracle, each law's own learning step from u* + h·v at h = 1e-5 and 1e-4
-/// (ideal encoders, as T): growth within 2.3e-8 / 3.6e-8 (ILC) and 6.6e-6 / 6.9e-5
+/// has σ̄ = 0.2732 (boom, at the pass's end; 2.9 % at a stop). The oracle, each law's
+/// own learning step from u* + h·v at h = 1e-5 and 1e-4 (ideal encoders, as T): growth within 2.3e-8 / 3.6e-8 (ILC) and 6.6e-6 / 6.9e-5
 /// (DLC) of σ̄, direction within 3.1e-7 / 2.1e-7 and 1.3e-6 / 5.5e-6 of the left
 /// vector. Bounds 1e-3 and 1e-4.
 #[test]
@@ -191,9 +191,7 @@ fn the_shipped_ilc_converges_but_not_monotonically_and_the_dlc_monotonically() {
         }
         .unwrap();
         let top = largest_singular_triplet(&m, SINGULAR_STEPS);
-        let at_stop: Vec<bool> = (0..m.ncols())
-            .map(|c| lifted.readings.column(c).iter().all(|&x| x == 0.0))
-            .collect();
+        let at_stop = lifted.zero_columns();
         let growth = PassMatrixGrowth::of(&m, dt, &at_stop);
         println!("{}: {growth:?}", kind.name());
         assert_eq!(growth.max_singular_value, top.value);
