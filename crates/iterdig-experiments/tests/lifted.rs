@@ -115,8 +115,9 @@ fn the_dlc_learns_in_about_one_pass_with_its_q_filter_and_not_without() {
 
 /// How much `law` (resumed at the feedforward `u`) changes its next feedforward per
 /// unit of a change h·v of `u` along `v` (3N, joint-major), on `ctx`'s loop of pass
-/// `pass` of the replay of `data`: (next(u + h·v) − next(u))/h for each h, lifted. The law's own learning
-/// step on the nonlinear closed loop, independent of the lifted matrices.
+/// `pass` of the replay of `data`: (next(u + h·v) − next(u))/h for each h, lifted.
+/// The law's own learning step on the nonlinear closed loop, independent of the lifted
+/// matrices.
 fn law_response(
     ctx: &Context,
     law: impl Fn(Vec<Joint3>) -> Box<dyn Controller>,
@@ -151,9 +152,10 @@ fn law_response(
 /// ‖M²‖ = 1.18, ‖M³‖ = 0.84; 81.7 % of the left vector's energy lies on the bucket's
 /// valve stop (4.91–8.00 s), where the readings do not move under it. The shipped DLC
 /// has σ̄ = 0.2732 (boom, at the pass's end; 2.9 % at a stop). The oracle, each law's
-/// own learning step from u* + h·v at h = 1e-5 and 1e-4 (ideal encoders, as T): growth within 2.3e-8 / 3.6e-8 (ILC) and 6.6e-6 / 6.9e-5
-/// (DLC) of σ̄, direction within 3.1e-7 / 2.1e-7 and 1.3e-6 / 5.5e-6 of the left
-/// vector. Bounds 1e-3 and 1e-4.
+/// own learning step from u* + h·v at h = 1e-5 and 1e-4 (ideal encoders, as T):
+/// growth within 2.3e-8 / 3.6e-8 (ILC) and 6.6e-6 / 6.9e-5 (DLC) of σ̄, direction
+/// within 3.1e-7 / 2.1e-7 and 1.3e-6 / 5.5e-6 of the left vector. Bounds 1e-3 and
+/// 1e-4.
 #[test]
 fn the_shipped_ilc_converges_but_not_monotonically_and_the_dlc_monotonically() {
     let ctx = Context::builtin().unwrap();

@@ -203,8 +203,8 @@ impl MachineModel {
     }
 
     /// Stage 2 of [`MachineModel::dynamic_inverse`] for joint `j`: the spool lag
-    /// τ_v·ẋ_v = u − x_v inverted at mid-period, u_i = x̄_i + τ_v·(x̄_{i+1} − x̄_{i−1})/(2·dt),
-    /// with a closed valve (x̄ = 0) before the first and after the last held opening
+    /// τ_v·ẋ_v = u − x_v inverted at mid-period,
+    /// u_i = x̄_i + τ_v·(x̄_{i+1} − x̄_{i−1})/(2·dt), with a closed valve (x̄ = 0) before the first and after the last held opening
     /// `spool[i]`; written, with the cylinder's command sign and clamped to ±1, into
     /// `out[i][j]` for every sample of `out`.
     pub fn invert_spool_lag(&self, j: usize, spool: &[f64], dt: f64, out: &mut [Joint3]) {

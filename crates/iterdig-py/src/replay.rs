@@ -225,8 +225,8 @@ pub fn table1<'py>(
 /// closed loop (docs/control.md). Returns the dict of ``iterdig convergence --json``:
 /// ``{"cut", "repeat", "laws": [{"controller", "pass", "zero_columns",
 /// "spectral_radius", "converges", "max_singular_value", "monotone",
-/// "most_amplified_joint", "most_amplified_time_s", "amplified_share_at_stop"}]}``. Releases the GIL; ≈ 18 s for
-/// both laws on 2 cores.
+/// "most_amplified_joint", "most_amplified_time_s", "amplified_share_at_stop"}]}``.
+/// Releases the GIL; ≈ 18 s for both laws on 2 cores.
 #[pyfunction]
 #[pyo3(signature = (dataset, controllers = None, repeat = DEFAULT_REPEAT, machine = None, settings = None))]
 pub fn convergence<'py>(
